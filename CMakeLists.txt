@@ -1,0 +1,33 @@
+cmake_minimum_required(VERSION 3.22)
+project(zerog VERSION 0.1.0 DESCRIPTION "Convection in dilute granular gases" LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(ZEROG_WITH_CONTINUUM "Build continuum/ and coupling/ (needs PETSc, SLEPc, SUNDIALS)" ON)
+option(ZEROG_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(ZEROG_BUILD_BENCH "Build the benchmarks" ON)
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(ZerogDependencies)
+
+add_compile_options(-Wall -Wextra -Wpedantic)
+
+add_subdirectory(core)
+add_subdirectory(particles)
+if(ZEROG_WITH_CONTINUUM)
+  add_subdirectory(continuum)
+endif()
+add_subdirectory(apps)
+if(ZEROG_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(ZEROG_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

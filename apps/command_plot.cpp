@@ -1,0 +1,37 @@
+#include <cstdlib>
+#include <filesystem>
+
+#include <fmt/format.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include "commands.hpp"
+#include "zerog/core/errors.hpp"
+
+namespace zerog::app {
+
+Action add_plot(CLI::App& app) {
+  auto* command = app.add_subcommand("plot", "Draw the figures (PNG, in DIR/plots) for an output folder");
+  auto folder = std::make_shared<std::string>();
+  command->add_option("dir", *folder, "Output folder of a zerog command")->required();
+  return [=] {
+    namespace fs = std::filesystem;
+    if (!fs::is_directory(*folder)) throw InputError(fmt::format("{}: no such output folder", *folder));
+    const char* from_env = std::getenv("ZEROG_SCRIPTS_DIR");
+    const fs::path script = fs::path(from_env ? from_env : ZEROG_SCRIPTS_DIR) / "zerog_plot.py";
+    if (!fs::exists(script)) throw RuntimeFailure(fmt::format("plot script {} is missing", script.string()));
+    // Debian's numpy, h5py and matplotlib are importable from /usr/bin/python3 only.
+    const std::string python = fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
+    const pid_t child = fork();
+    if (child == 0) {
+      execlp(python.c_str(), python.c_str(), script.c_str(), folder->c_str(), static_cast<char*>(nullptr));
+      _exit(127);
+    }
+    int status = 0;
+    if (child < 0 || waitpid(child, &status, 0) < 0) throw RuntimeFailure("cannot start " + python);
+    if (!WIFEXITED(status)) throw RuntimeFailure("the plot script was killed");
+    return WEXITSTATUS(status);
+  };
+}
+
+}  // namespace zerog::app

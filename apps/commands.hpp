@@ -1,0 +1,28 @@
+#pragma once
+// Each subcommand registers its options on the CLI11 app and returns the action that runs
+// it; main() parses, then runs the chosen action and maps errors to exit codes.
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "zerog/core/case.hpp"
+
+namespace zerog::app {
+
+using Action = std::function<int()>;
+
+Action add_check(CLI::App& app);
+Action add_coefficients(CLI::App& app);
+Action add_plot(CLI::App& app);
+
+/// The options every case-reading subcommand shares: the case file and `--set` overrides.
+struct CaseOptions {
+  std::string file;
+  std::vector<std::string> set;
+  Case load() const;
+};
+void add_case_options(CLI::App& command, CaseOptions& options);
+
+}  // namespace zerog::app

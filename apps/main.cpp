@@ -1,0 +1,64 @@
+#include <cstdio>
+#include <iostream>
+
+#include <fmt/format.h>
+
+#include "commands.hpp"
+#include "zerog/core/errors.hpp"
+#include "zerog/core/version.hpp"
+
+namespace zerog::app {
+
+Case CaseOptions::load() const {
+  std::vector<Override> overrides;
+  for (const auto& s : set) overrides.push_back(parse_override(s));
+  return load_case(file, overrides);
+}
+
+void add_case_options(CLI::App& command, CaseOptions& options) {
+  command.add_option("case", options.file, "Case file (TOML); see README.md for its keys")->required();
+  command.add_option("--set", options.set,
+                     "Override a case key by dotted path, e.g. --set physics.alpha=0.9 (repeatable)");
+}
+
+}  // namespace zerog::app
+
+int main(int argc, char** argv) {
+  using namespace zerog;
+  CLI::App app{"zerog: convection in dilute granular gases (particles and granular Navier-Stokes).\n"
+               "Units: length sigma (disk diameter), mass m, temperature T0 (thermal walls), "
+               "time tau = sqrt(m sigma^2 / T0)."};
+  app.set_version_flag("--version", std::string("zerog ") + version());
+  app.require_subcommand(1);
+  std::vector<app::Action> actions{app::add_check(app), app::add_coefficients(app),
+                                   app::add_plot(app)};
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::fprintf(stderr, "zerog: error: %s\nRun 'zerog --help' or 'zerog COMMAND --help'.\n", e.what());
+    return 2;
+  }
+  for (std::size_t i = 0; i < app.get_subcommands({}).size(); ++i) {
+    auto* sub = app.get_subcommands({})[i];
+    if (!sub->parsed()) continue;
+    try {
+      return actions[i]();
+    } catch (const InputError& e) {
+      std::fprintf(stderr, "zerog %s: error: %s\n", sub->get_name().c_str(), e.what());
+      return 2;
+    } catch (const RuntimeFailure& e) {
+      std::fprintf(stderr, "zerog %s: failed: %s\n", sub->get_name().c_str(), e.what());
+      return 1;
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "zerog %s: internal error: %s\n", sub->get_name().c_str(), e.what());
+      return 1;
+    }
+  }
+  return 2;
+}

@@ -1,0 +1,21 @@
+#pragma once
+// PETSc and SLEPc are initialised once per process, before any solver, and finalised at
+// exit; this object does both, and says which library versions the solvers run on.
+#include <string>
+#include <vector>
+
+namespace zerog::continuum {
+
+class PetscEnvironment {
+ public:
+  /// `options` are PETSc/SLEPc command-line options (those after `--`).
+  explicit PetscEnvironment(const std::vector<std::string>& options = {});
+  PetscEnvironment(const PetscEnvironment&) = delete;
+  PetscEnvironment& operator=(const PetscEnvironment&) = delete;
+  ~PetscEnvironment();
+};
+
+/// "PETSc 3.18.5, SLEPc 3.18.2, SUNDIALS 6.4.1": what the continuum solvers are built on.
+std::string library_versions();
+
+}  // namespace zerog::continuum

@@ -1,0 +1,30 @@
+#pragma once
+// Reduced Navier-Stokes transport coefficients of a dilute gas of smooth inelastic hard
+// disks (d = 2), standard first Sonine approximation (Brey, Dufty, Kim & Santos 1998;
+// Brey & Cubero 2001; Garzo & Dufty 1999). Reduced units: eta = eta0 eta*,
+// kappa = kappa0 kappa*, mu = (T kappa0 / n) mu*, zeta = nu0 zeta*, with
+// eta0 = sqrt(m T / pi) / (2 sigma), kappa0 = 4 eta0 / m, nu0 = n T / eta0.
+#include <string>
+
+namespace zerog {
+
+struct TransportCoefficients {
+  double alpha = 1.0;
+  double a2 = 0.0;        ///< fourth cumulant (Sonine coefficient) of the cooling state
+  double zeta = 0.0;      ///< cooling rate zeta*
+  double nu_eta = 1.0;    ///< shear-viscosity collision frequency nu_eta*
+  double eta = 1.0;       ///< shear viscosity eta*
+  double nu_kappa = 0.5;  ///< heat-flux collision frequency nu_kappa*
+  double kappa = 1.0;     ///< thermal conductivity kappa*
+  double mu = 0.0;        ///< diffusive heat conductivity mu*
+  double kappa_minus_mu = 1.0;  ///< effective conductivity of the base state at uniform p
+
+  /// Empty when the coefficients are physical; otherwise why they are not (a
+  /// denominator or kappa* - mu* not positive).
+  std::string singularity() const;
+};
+
+/// Coefficients at normal restitution 0 < alpha <= 1. Throws InputError outside.
+TransportCoefficients transport_coefficients(double alpha);
+
+}  // namespace zerog

@@ -1,0 +1,56 @@
+#pragma once
+// The one field-file schema shared by particle and continuum outputs, so that either can
+// be compared with the other bin by bin:
+//   /                 attributes: schema, zerog_version, parameters (JSON), and every
+//                     scalar parameter flattened as "section.key"
+//   /grid/{x,y}_{sigma,lambda}          cell centres
+//   /grid/{x,y}_edges_{sigma,lambda}    cell edges
+//   /fields/NAME      [ny][nx] doubles, attribute "unit"
+//   /fields/NAME_err  its standard error, when known
+// and an XDMF sidecar (same name, .xmf) so ParaView opens it.
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace zerog {
+
+inline constexpr const char* kFieldSchema = "zerog-fields-1";
+
+/// A regular grid of cells over the box [0, Lx] x [0, Ly] (lengths in sigma).
+struct FieldGrid {
+  int nx = 1, ny = 1;
+  double Lx_sigma = 1.0, Ly_sigma = 1.0;
+  double lambda_sigma = 1.0;  ///< mean free path, for the lambda-unit coordinates
+
+  std::size_t cells() const { return static_cast<std::size_t>(nx) * static_cast<std::size_t>(ny); }
+  std::size_t index(int i, int j) const { return static_cast<std::size_t>(j) * nx + i; }
+  double dx() const { return Lx_sigma / nx; }
+  double dy() const { return Ly_sigma / ny; }
+  std::vector<double> centres(int axis, double unit_sigma = 1.0) const;
+  std::vector<double> edges(int axis, double unit_sigma = 1.0) const;
+};
+
+struct Field {
+  std::string name;
+  std::string unit;
+  std::vector<double> value;  ///< row-major [ny][nx]
+  std::vector<double> error;  ///< standard error, same layout; empty when unknown
+};
+
+struct FieldSet {
+  FieldGrid grid;
+  std::vector<Field> fields;
+  nlohmann::json parameters = nlohmann::json::object();
+
+  const Field* find(const std::string& name) const;
+};
+
+/// Writes `path` (HDF5) and its .xmf sidecar, each atomically. Throws InputError on a
+/// field whose size does not match the grid, RuntimeFailure on an HDF5 failure.
+void write_field_file(const std::filesystem::path& path, const FieldSet& set);
+
+FieldSet read_field_file(const std::filesystem::path& path);
+
+}  // namespace zerog

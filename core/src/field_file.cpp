@@ -1,0 +1,235 @@
+#include "zerog/core/field_file.hpp"
+
+#include <fmt/format.h>
+#include <hdf5.h>
+
+#include "zerog/core/errors.hpp"
+#include "zerog/core/output.hpp"
+#include "zerog/core/version.hpp"
+
+namespace zerog {
+namespace fs = std::filesystem;
+namespace {
+
+/// Owns one HDF5 identifier and closes it with the matching call.
+class Handle {
+ public:
+  Handle(hid_t id, herr_t (*close)(hid_t), const std::string& what) : id_(id), close_(close) {
+    if (id_ < 0) throw RuntimeFailure("HDF5: cannot " + what);
+  }
+  Handle(const Handle&) = delete;
+  Handle& operator=(const Handle&) = delete;
+  ~Handle() { close_(id_); }
+  operator hid_t() const { return id_; }
+
+ private:
+  hid_t id_;
+  herr_t (*close_)(hid_t);
+};
+
+void check(herr_t status, const std::string& what) {
+  if (status < 0) throw RuntimeFailure("HDF5: cannot " + what);
+}
+
+void write_string_attribute(hid_t target, const std::string& name, const std::string& text) {
+  Handle type(H5Tcopy(H5T_C_S1), H5Tclose, "copy a string type");
+  check(H5Tset_size(type, text.empty() ? 1 : text.size()), "size a string");
+  check(H5Tset_cset(type, H5T_CSET_UTF8), "set a character set");
+  Handle space(H5Screate(H5S_SCALAR), H5Sclose, "create a scalar space");
+  Handle attribute(H5Acreate2(target, name.c_str(), type, space, H5P_DEFAULT, H5P_DEFAULT),
+                   H5Aclose, "create attribute " + name);
+  check(H5Awrite(attribute, type, text.empty() ? "" : text.c_str()), "write attribute " + name);
+}
+
+void write_double_attribute(hid_t target, const std::string& name, double value) {
+  Handle space(H5Screate(H5S_SCALAR), H5Sclose, "create a scalar space");
+  Handle attribute(H5Acreate2(target, name.c_str(), H5T_NATIVE_DOUBLE, space, H5P_DEFAULT, H5P_DEFAULT),
+                   H5Aclose, "create attribute " + name);
+  check(H5Awrite(attribute, H5T_NATIVE_DOUBLE, &value), "write attribute " + name);
+}
+
+std::string read_string_attribute(hid_t target, const std::string& name) {
+  Handle attribute(H5Aopen(target, name.c_str(), H5P_DEFAULT), H5Aclose, "open attribute " + name);
+  Handle type(H5Aget_type(attribute), H5Tclose, "read the type of " + name);
+  std::string text(H5Tget_size(type), '\0');
+  Handle memory(H5Tcopy(H5T_C_S1), H5Tclose, "copy a string type");
+  check(H5Tset_size(memory, text.size()), "size a string");
+  check(H5Tset_cset(memory, H5Tget_cset(type)), "set a character set");
+  check(H5Aread(attribute, memory, text.data()), "read attribute " + name);
+  while (!text.empty() && text.back() == '\0') text.pop_back();
+  return text;
+}
+
+void write_dataset(hid_t parent, const std::string& name, const std::vector<double>& data,
+                   std::vector<hsize_t> dims) {
+  Handle space(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), H5Sclose,
+               "create a data space");
+  Handle set(H5Dcreate2(parent, name.c_str(), H5T_NATIVE_DOUBLE, space, H5P_DEFAULT, H5P_DEFAULT,
+                        H5P_DEFAULT),
+             H5Dclose, "create dataset " + name);
+  check(H5Dwrite(set, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()),
+        "write dataset " + name);
+}
+
+std::vector<double> read_dataset(hid_t parent, const std::string& name) {
+  Handle set(H5Dopen2(parent, name.c_str(), H5P_DEFAULT), H5Dclose, "open dataset " + name);
+  Handle space(H5Dget_space(set), H5Sclose, "read the space of " + name);
+  std::vector<double> data(static_cast<std::size_t>(H5Sget_simple_extent_npoints(space)));
+  check(H5Dread(set, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()),
+        "read dataset " + name);
+  return data;
+}
+
+void flatten_scalars(const nlohmann::json& value, const std::string& prefix, hid_t target) {
+  for (const auto& [key, item] : value.items()) {
+    const std::string name = prefix.empty() ? key : prefix + "." + key;
+    if (item.is_object()) flatten_scalars(item, name, target);
+    else if (item.is_number()) write_double_attribute(target, name, item.get<double>());
+    else if (item.is_string()) write_string_attribute(target, name, item.get<std::string>());
+    else if (item.is_boolean()) write_double_attribute(target, name, item.get<bool>() ? 1.0 : 0.0);
+  }
+}
+
+std::string xdmf_text(const std::string& h5_name, const FieldSet& set) {
+  const auto& g = set.grid;
+  auto item = [&](const std::string& dims, const std::string& dataset) {
+    return fmt::format("<DataItem Dimensions=\"{}\" NumberType=\"Float\" Precision=\"8\" "
+                       "Format=\"HDF\">{}:{}</DataItem>", dims, h5_name, dataset);
+  };
+  std::string text = "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n <Domain>\n"
+                     "  <Grid Name=\"fields\" GridType=\"Uniform\">\n";
+  text += fmt::format("   <Topology TopologyType=\"2DRectMesh\" Dimensions=\"{} {}\"/>\n", g.ny + 1, g.nx + 1);
+  text += "   <Geometry GeometryType=\"VXVY\">\n    " +
+          item(std::to_string(g.nx + 1), "/grid/x_edges_lambda") + "\n    " +
+          item(std::to_string(g.ny + 1), "/grid/y_edges_lambda") + "\n   </Geometry>\n";
+  const std::string dims = fmt::format("{} {}", g.ny, g.nx);
+  for (const auto& f : set.fields) {
+    for (bool is_error : {false, true}) {
+      if (is_error && f.error.empty()) continue;
+      const std::string name = is_error ? f.name + "_err" : f.name;
+      text += fmt::format("   <Attribute Name=\"{}\" AttributeType=\"Scalar\" Center=\"Cell\">\n    {}\n   </Attribute>\n",
+                          name, item(dims, "/fields/" + name));
+    }
+  }
+  return text + "  </Grid>\n </Domain>\n</Xdmf>\n";
+}
+
+}  // namespace
+
+std::vector<double> FieldGrid::centres(int axis, double unit_sigma) const {
+  const int n = axis == 0 ? nx : ny;
+  const double h = (axis == 0 ? dx() : dy()) / unit_sigma;
+  std::vector<double> x(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) x[i] = (i + 0.5) * h;
+  return x;
+}
+
+std::vector<double> FieldGrid::edges(int axis, double unit_sigma) const {
+  const int n = axis == 0 ? nx : ny;
+  const double h = (axis == 0 ? dx() : dy()) / unit_sigma;
+  std::vector<double> x(static_cast<std::size_t>(n) + 1);
+  for (int i = 0; i <= n; ++i) x[i] = i * h;
+  return x;
+}
+
+const Field* FieldSet::find(const std::string& name) const {
+  for (const auto& f : fields)
+    if (f.name == name) return &f;
+  return nullptr;
+}
+
+/// zerog reports HDF5 failures itself, as one message; HDF5's own stack dump is noise.
+static void silence_hdf5_error_stack() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
+
+void write_field_file(const fs::path& path, const FieldSet& set) {
+  silence_hdf5_error_stack();
+  const auto& g = set.grid;
+  for (const auto& f : set.fields) {
+    if (f.value.size() != g.cells() || (!f.error.empty() && f.error.size() != g.cells()))
+      throw InputError(fmt::format("field '{}' has {} values (errors: {}) on a {} x {} grid", f.name,
+                                   f.value.size(), f.error.size(), g.nx, g.ny));
+  }
+  write_atomically(path, [&](const fs::path& temporary) {
+    Handle file(H5Fcreate(temporary.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose,
+                "create " + path.string());
+    write_string_attribute(file, "schema", kFieldSchema);
+    write_string_attribute(file, "zerog_version", version());
+    write_string_attribute(file, "parameters", set.parameters.dump());
+    flatten_scalars(set.parameters, "", file);
+    write_double_attribute(file, "grid.Lx_sigma", g.Lx_sigma);
+    write_double_attribute(file, "grid.Ly_sigma", g.Ly_sigma);
+    write_double_attribute(file, "grid.lambda_sigma", g.lambda_sigma);
+
+    Handle grid(H5Gcreate2(file, "grid", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose, "create /grid");
+    for (int axis = 0; axis < 2; ++axis) {
+      const std::string a = axis == 0 ? "x" : "y";
+      for (auto [unit, scale] : {std::pair{"sigma", 1.0}, std::pair{"lambda", g.lambda_sigma}}) {
+        auto c = g.centres(axis, scale);
+        auto e = g.edges(axis, scale);
+        write_dataset(grid, fmt::format("{}_{}", a, unit), c, {c.size()});
+        write_dataset(grid, fmt::format("{}_edges_{}", a, unit), e, {e.size()});
+      }
+    }
+    Handle fields(H5Gcreate2(file, "fields", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose,
+                  "create /fields");
+    const std::vector<hsize_t> dims{static_cast<hsize_t>(g.ny), static_cast<hsize_t>(g.nx)};
+    for (const auto& f : set.fields) {
+      write_dataset(fields, f.name, f.value, dims);
+      {
+        Handle d(H5Dopen2(fields, f.name.c_str(), H5P_DEFAULT), H5Dclose, "open " + f.name);
+        write_string_attribute(d, "unit", f.unit);
+      }
+      if (!f.error.empty()) write_dataset(fields, f.name + "_err", f.error, dims);
+    }
+    check(H5Fflush(file, H5F_SCOPE_GLOBAL), "flush " + path.string());
+  });
+  fs::path sidecar = path;
+  sidecar.replace_extension(".xmf");
+  write_text_atomically(sidecar, xdmf_text(path.filename().string(), set));
+}
+
+FieldSet read_field_file(const fs::path& path) {
+  silence_hdf5_error_stack();
+  std::error_code ec;
+  if (!fs::exists(path, ec)) throw InputError(fmt::format("{}: no such field file", path.string()));
+  if (H5Fis_hdf5(path.c_str()) <= 0)
+    throw InputError(fmt::format("{}: not an HDF5 file", path.string()));
+  Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose, "open " + path.string());
+  if (read_string_attribute(file, "schema") != kFieldSchema)
+    throw InputError(fmt::format("{}: not a {} field file", path.string(), kFieldSchema));
+  FieldSet set;
+  set.parameters = nlohmann::json::parse(read_string_attribute(file, "parameters"));
+  const auto x = read_dataset(file, "/grid/x_sigma");
+  const auto y = read_dataset(file, "/grid/y_sigma");
+  auto read_double = [&](const char* name) {
+    Handle a(H5Aopen(file, name, H5P_DEFAULT), H5Aclose, std::string("open attribute ") + name);
+    double v = 0;
+    check(H5Aread(a, H5T_NATIVE_DOUBLE, &v), std::string("read attribute ") + name);
+    return v;
+  };
+  set.grid = {static_cast<int>(x.size()), static_cast<int>(y.size()), read_double("grid.Lx_sigma"),
+              read_double("grid.Ly_sigma"), read_double("grid.lambda_sigma")};
+  Handle fields(H5Gopen2(file, "fields", H5P_DEFAULT), H5Gclose, "open /fields");
+  hsize_t count = 0;
+  check(H5Gget_num_objs(fields, &count), "count /fields");
+  std::vector<std::string> names;
+  for (hsize_t i = 0; i < count; ++i) {
+    std::string name(static_cast<std::size_t>(H5Gget_objname_by_idx(fields, i, nullptr, 0)), '\0');
+    H5Gget_objname_by_idx(fields, i, name.data(), name.size() + 1);
+    names.push_back(name);
+  }
+  for (const auto& name : names) {
+    if (name.size() > 4 && name.ends_with("_err")) continue;
+    Field f{name, "", read_dataset(fields, name), {}};
+    {
+      Handle d(H5Dopen2(fields, name.c_str(), H5P_DEFAULT), H5Dclose, "open " + name);
+      f.unit = read_string_attribute(d, "unit");
+    }
+    if (std::find(names.begin(), names.end(), name + "_err") != names.end())
+      f.error = read_dataset(fields, name + "_err");
+    set.fields.push_back(std::move(f));
+  }
+  return set;
+}
+
+}  // namespace zerog

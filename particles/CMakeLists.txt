@@ -1,0 +1,1 @@
+# The particle engine (filled in by the particle-engine work); builds without PETSc.

@@ -1,0 +1,14 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Unit tests of core/ (no PETSc), fractions of a second each.
+add_executable(test_core test_case.cpp test_coefficients.cpp test_field_file.cpp)
+target_link_libraries(test_core PRIVATE zerog_core GTest::gtest_main zerog_hdf5)
+gtest_discover_tests(test_core PROPERTIES LABELS unit)
+
+# The zerog program end to end: exit codes and messages for good and bad input.
+add_executable(test_cli test_cli.cpp)
+target_link_libraries(test_cli PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json)
+target_compile_definitions(test_cli PRIVATE ZEROG_EXE="$<TARGET_FILE:zerog>")
+add_dependencies(test_cli zerog)
+gtest_discover_tests(test_cli PROPERTIES LABELS integration)

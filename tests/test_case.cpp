@@ -1,0 +1,74 @@
+// The case loader: derived quantities against the closed forms of physics.md section 1,
+// defaults, and the overrides. (Each rejection is tested through the program in test_cli.)
+#include <cmath>
+#include <numbers>
+
+#include <gtest/gtest.h>
+
+#include "zerog/core/case.hpp"
+#include "zerog/core/errors.hpp"
+
+namespace {
+using zerog::parse_case;
+
+TEST(Case, LargeReferenceBox) {
+  const auto c = parse_case("[physics]\nL_over_lambda = 15\nalpha = 0.9\nalpha_w = 0.6\n", "t");
+  // n L^2 = 225 / (16 phi) = 14062.5 exactly; ties round to even as in the reference work.
+  EXPECT_EQ(c.derived.N, 14062);
+  EXPECT_NEAR(c.derived.L_sigma, 3323.35, 0.01);
+  EXPECT_NEAR(c.derived.lambda_sigma, 221.5567 * 14062.5 / 14062.0, 1e-3);  // lambda ~ 1/N at fixed L
+  EXPECT_NEAR(c.derived.packing_fraction, 1e-3 * 14062 / 14062.5, 1e-15);
+  EXPECT_NEAR(c.derived.knudsen, c.derived.lambda_sigma / c.derived.L_sigma, 1e-15);
+  EXPECT_EQ(c.walls.x, zerog::WallKind::inelastic);
+  EXPECT_EQ(c.walls.y, zerog::WallKind::thermal);
+  EXPECT_EQ(c.physics.T_bottom, 1.0);
+}
+
+TEST(Case, SmallReferenceBox) {
+  const auto c = parse_case("[physics]\nL_over_lambda = 1.875\nalpha = 1\n", "t");
+  EXPECT_EQ(c.derived.N, 220);
+  EXPECT_NEAR(c.derived.L_sigma, 415.42, 0.01);
+}
+
+TEST(Case, NumberAndSideInSigma) {
+  const auto c = parse_case("[physics]\nL_sigma = 100\nN = 1000\nalpha = 1\n", "t");
+  EXPECT_EQ(c.derived.N, 1000);
+  EXPECT_DOUBLE_EQ(c.derived.packing_fraction, 1000 * std::numbers::pi / 4 / 1e4);
+  EXPECT_DOUBLE_EQ(c.derived.lambda_sigma, 1 / (2 * std::sqrt(std::numbers::pi) * 0.1));
+}
+
+TEST(Case, NumberAndSideInLambda) {
+  const auto c = parse_case("[physics]\nL_over_lambda = 2\nN = 500\nalpha = 1\n", "t");
+  EXPECT_NEAR(c.derived.L_over_lambda, 2.0, 1e-12);
+  EXPECT_EQ(c.derived.N, 500);
+}
+
+TEST(Case, OverridesReplaceAndCreateKeys) {
+  const auto c = parse_case("[physics]\nL_over_lambda = 15\nalpha = 0.9\n", "t",
+                            {{"physics.alpha", "0.7"}, {"walls.x", "periodic"},
+                             {"particles.grid", "[8, 4]"}, {"physics.T_top", "2"}});
+  EXPECT_EQ(c.physics.alpha, 0.7);
+  EXPECT_EQ(c.walls.x, zerog::WallKind::periodic);
+  EXPECT_EQ(c.particles.grid, (std::array<int, 2>{8, 4}));
+  EXPECT_EQ(c.physics.T_top, 2.0);
+  EXPECT_EQ(c.physics.T_bottom, 1.0);
+  EXPECT_EQ(c.parameters["physics"]["alpha"], 0.7);
+}
+
+TEST(Case, RunLengthsInCollisionsOrTime) {
+  const auto c = parse_case("[physics]\nL_sigma = 50\nN = 10\nalpha = 1\n[particles]\nwarmup_time = 5\nsample = 30\n", "t");
+  EXPECT_EQ(c.particles.warmup.unit, zerog::RunLength::Unit::time);
+  EXPECT_EQ(c.particles.warmup.value, 5.0);
+  EXPECT_EQ(c.particles.sample.unit, zerog::RunLength::Unit::collisions_per_particle);
+}
+
+TEST(Case, ErrorsNameKeyValueAndAcceptedRange) {
+  try {
+    parse_case("[physics]\nL_over_lambda = 15\nalpha = 1.5\n", "case.toml");
+    FAIL() << "no error";
+  } catch (const zerog::InputError& e) {
+    EXPECT_STREQ(e.what(), "case.toml: physics.alpha = 1.5: out of range: accepted 0 < alpha <= 1");
+  }
+}
+
+}  // namespace

@@ -1,0 +1,170 @@
+// The zerog program end to end: every validation rule of the case loader and of the
+// command line, by exit status and message, and the outputs of check and coefficients.
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <sys/wait.h>
+
+namespace {
+namespace fs = std::filesystem;
+
+struct Result {
+  int status = -1;
+  std::string output;  // stdout and stderr
+};
+
+Result run(const std::string& arguments) {
+  Result r;
+  FILE* pipe = popen((std::string(ZEROG_EXE) + " " + arguments + " 2>&1").c_str(), "r");
+  std::array<char, 4096> buffer{};
+  while (std::size_t n = std::fread(buffer.data(), 1, buffer.size(), pipe)) r.output.append(buffer.data(), n);
+  const int status = pclose(pipe);
+  r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+fs::path write_case(const std::string& name, const std::string& text) {
+  const fs::path folder = fs::temp_directory_path() / "zerog_cli_cases";
+  fs::create_directories(folder);
+  std::ofstream(folder / name) << text;
+  return folder / name;
+}
+
+const std::string kValid = "[physics]\nL_over_lambda = 15\nalpha = 0.9\nalpha_w = 0.6\n";
+
+TEST(Check, LargeBoxDerivedQuantities) {
+  const auto r = run("check --json " + write_case("large.toml", kValid).string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto j = nlohmann::json::parse(r.output);
+  EXPECT_TRUE(j["N"] == 14062 || j["N"] == 14063);
+  EXPECT_NEAR(j["lambda_sigma"].get<double>(), 221.56, 0.01);
+  EXPECT_NEAR(j["L_sigma"].get<double>(), 3323.35, 0.01);
+  EXPECT_NEAR(j["knudsen"].get<double>(), 1.0 / 15, 1e-4);
+  EXPECT_NEAR(j["packing_fraction"].get<double>(), 1e-3, 1e-6);
+}
+
+TEST(Check, SetOverridesAnyKey) {
+  const auto file = write_case("small.toml", "[physics]\nL_over_lambda = 1.875\nalpha = 1\n");
+  auto r = run("check --json " + file.string() + " --set physics.L_over_lambda=15");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(nlohmann::json::parse(r.output)["N"], 14062);
+  r = run("check " + file.string() + " --set walls.x=periodic --set physics.alpha=0.5");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("x: periodic"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("0.5"), std::string::npos) << r.output;
+}
+
+struct BadCase {
+  const char* name;
+  std::string text;
+  std::string set;       // extra --set arguments
+  std::string expected;  // part of the message
+};
+
+class BadCases : public ::testing::TestWithParam<BadCase> {};
+
+TEST_P(BadCases, ExitTwoWithAMessageNamingKeyValueAndRange) {
+  const auto& c = GetParam();
+  const auto r = run("check " + write_case(std::string(c.name) + ".toml", c.text).string() + " " + c.set);
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find(c.expected), std::string::npos) << "expected '" << c.expected << "' in: " << r.output;
+  EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << "one message: " << r.output;
+}
+
+const std::string P = "[physics]\nL_over_lambda = 15\n";
+void PrintTo(const BadCase& c, std::ostream* os) { *os << c.name; }
+
+INSTANTIATE_TEST_SUITE_P(
+    Rules, BadCases,
+    ::testing::Values(
+        BadCase{"malformed", "[physics]\nalpha = 0.9\nalpha_w = = 1\n", "", "malformed.toml:3:"},
+        BadCase{"unknown_key", P + "alpah = 0.9\n", "", "unknown key 'physics.alpah' (did you mean 'physics.alpha'?)"},
+        BadCase{"unknown_section", "[physic]\nalpha = 1\n", "", "unknown section or key 'physic' (did you mean 'physics'?)"},
+        BadCase{"section_not_table", "physics = 3\n", "", "'physics' must be a table"},
+        BadCase{"alpha_missing", P, "", "physics.alpha = (missing): is required: 0 < alpha <= 1"},
+        BadCase{"alpha_zero", P + "alpha = 0\n", "", "physics.alpha = 0: out of range: accepted 0 < alpha <= 1"},
+        BadCase{"alpha_high", P + "alpha = 1.5\n", "", "physics.alpha = 1.5: out of range: accepted 0 < alpha <= 1"},
+        BadCase{"alpha_type", P + "alpha = \"x\"\n", "", "physics.alpha = \"x\": has the wrong type: a number is accepted"},
+        BadCase{"alpha_nan", P + "alpha = nan\n", "", "physics.alpha = nan: must be a finite number"},
+        BadCase{"alpha_w", P + "alpha = 1\nalpha_w = -0.1\n", "", "physics.alpha_w = -0.1: out of range: accepted 0 <= alpha_w <= 1"},
+        BadCase{"both_sizes", P + "L_sigma = 100\nalpha = 1\n", "", "exactly one of L_over_lambda"},
+        BadCase{"no_size", "[physics]\nalpha = 1\n", "", "exactly one of L_over_lambda"},
+        BadCase{"size_zero", "[physics]\nL_over_lambda = 0\nalpha = 1\n", "", "physics.L_over_lambda = 0: out of range: accepted L_over_lambda > 0"},
+        BadCase{"phi_and_N", P + "N = 10\npacking_fraction = 0.1\nalpha = 1\n", "", "physics.N = 10: give either"},
+        BadCase{"phi_high", P + "packing_fraction = 0.95\nalpha = 1\n", "", "physics.packing_fraction = 0.95: out of range: accepted 0 < packing_fraction < pi/(2 sqrt 3)"},
+        BadCase{"phi_zero", P + "packing_fraction = 0\nalpha = 1\n", "", "physics.packing_fraction = 0: out of range"},
+        BadCase{"N_zero", "[physics]\nL_sigma = 10\nN = 0\nalpha = 1\n", "", "physics.N = 0: accepted an integer N >= 1"},
+        BadCase{"N_float", "[physics]\nL_sigma = 10\nN = 2.5\nalpha = 1\n", "", "physics.N = 2.5: has the wrong type: an integer is accepted"},
+        BadCase{"do_not_fit", "[physics]\nL_sigma = 10\nN = 200\nalpha = 1\n", "", "the disks do not fit"},
+        BadCase{"tiny_box", "[physics]\nL_sigma = 0.5\nN = 1\nalpha = 1\n", "", "physics.L_sigma = 0.5: out of range: accepted L_sigma > 1"},
+        BadCase{"no_disk", "[physics]\nL_sigma = 2\npacking_fraction = 1e-3\nalpha = 1\n", "", "leaves no disk"},
+        BadCase{"T_wall", P + "alpha = 1\nT_wall = 0\n", "", "physics.T_wall = 0: out of range: accepted T_wall > 0"},
+        BadCase{"T_top", P + "alpha = 1\nT_top = -1\n", "", "physics.T_top = -1: out of range: accepted T_top > 0"},
+        BadCase{"wall_kind", P + "alpha = 1\n[walls]\nx = \"sticky\"\n", "", "walls.x = \"sticky\": accepted \"thermal\", \"inelastic\", \"elastic\" or \"periodic\""},
+        BadCase{"gravity_periodic", P + "alpha = 1\ngravity = 0.1\n[walls]\ny = \"periodic\"\n", "", "walls.y = \"periodic\": gravity"},
+        BadCase{"seed", P + "alpha = 1\n[particles]\nseed = -3\n", "", "particles.seed = -3: accepted an integer >= 0"},
+        BadCase{"grid_zero", P + "alpha = 1\n[particles]\ngrid = [0, 4]\n", "", "particles.grid = [0, 4]: accepted [nx, ny]"},
+        BadCase{"grid_one", P + "alpha = 1\n[continuum]\ngrid = [4]\n", "", "continuum.grid = [4]: accepted [nx, ny]"},
+        BadCase{"warmup_twice", P + "alpha = 1\n[particles]\nwarmup = 3\nwarmup_time = 3\n", "", "give either particles.warmup"},
+        BadCase{"sample_negative", P + "alpha = 1\n[particles]\nsample = -1\n", "", "particles.sample = -1: out of range: accepted collisions per particle >= 0"},
+        BadCase{"cell_size", P + "alpha = 1\n[particles]\ncell_size = 0.5\n", "", "particles.cell_size = 0.5: accepted 0 (automatic) or a side in sigma >= 1"},
+        BadCase{"sonine", P + "alpha = 1\n[continuum]\nsonine = \"fancy\"\n", "", "continuum.sonine = \"fancy\": accepted \"standard\""},
+        BadCase{"set_unknown", P + "alpha = 1\n", "--set physics.alfa=1", "unknown key 'physics.alfa' (did you mean 'physics.alpha'?)"},
+        BadCase{"set_syntax", P + "alpha = 1\n", "--set physics.alpha", "--set physics.alpha: expected KEY=VALUE"},
+        BadCase{"set_range", P + "alpha = 1\n", "--set physics.alpha=2", "physics.alpha = 2: out of range"}),
+    [](const auto& info) { return std::string(info.param.name); });
+
+TEST(BadInput, MissingAndUnreadableFiles) {
+  auto r = run("check /nonexistent/case.toml");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("/nonexistent/case.toml: no such case file"), std::string::npos) << r.output;
+  r = run("check " + fs::temp_directory_path().string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("is a directory"), std::string::npos) << r.output;
+}
+
+TEST(BadInput, CommandLine) {
+  for (const std::string args : {"", "frobnicate", "check", "check a.toml --bogus", "coefficients",
+                                 "coefficients --alpha 0", "coefficients --alpha x",
+                                 "coefficients --range 1:0", "coefficients --alpha 0.5 --sonine new"}) {
+    const auto r = run(args);
+    EXPECT_EQ(r.status, 2) << "zerog " << args << ": " << r.output;
+    EXPECT_EQ(r.output.find("terminate"), std::string::npos) << r.output;
+  }
+}
+
+TEST(Coefficients, JsonKeys) {
+  const auto r = run("coefficients --alpha 0.9 --json");
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto j = nlohmann::json::parse(r.output);
+  for (const char* key : {"alpha", "a2", "zeta", "eta", "kappa", "mu", "kappa_minus_mu"})
+    EXPECT_TRUE(j.contains(key)) << key;
+  EXPECT_EQ(j["alpha"], 0.9);
+  EXPECT_NEAR(j["a2"].get<double>(), -0.0268620, 1e-6);
+}
+
+TEST(Coefficients, WarnsWhereKappaMinusMuIsNotPositive) {
+  const auto r = run("coefficients --alpha 0.3");
+  EXPECT_EQ(r.status, 0);
+  EXPECT_NE(r.output.find("warning: alpha = 0.3: kappa* - mu*"), std::string::npos) << r.output;
+}
+
+TEST(Coefficients, RangeToFolderRefusesToOverwrite) {
+  const fs::path out = fs::temp_directory_path() / "zerog_cli_coefficients";
+  fs::remove_all(out);
+  auto r = run("coefficients --range 0.5:1:6 --out " + out.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  std::ifstream in(out / "coefficients.json");
+  EXPECT_EQ(nlohmann::json::parse(in).size(), 6u);
+  r = run("coefficients --range 0.5:1:6 --out " + out.string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("holds a finished run"), std::string::npos) << r.output;
+  EXPECT_EQ(run("coefficients --range 0.5:1:6 --overwrite --out " + out.string()).status, 0);
+}
+
+}  // namespace

@@ -1,0 +1,88 @@
+#include <filesystem>
+#include <fstream>
+
+#include <gtest/gtest.h>
+
+#include "zerog/core/errors.hpp"
+#include "zerog/core/field_file.hpp"
+#include "zerog/core/output.hpp"
+
+namespace {
+namespace fs = std::filesystem;
+
+fs::path fresh_folder(const std::string& name) {
+  const fs::path folder = fs::temp_directory_path() / ("zerog_test_" + name);
+  fs::remove_all(folder);
+  fs::create_directories(folder);
+  return folder;
+}
+
+zerog::FieldSet example() {
+  zerog::FieldSet set;
+  set.grid = {3, 2, 30.0, 20.0, 5.0};
+  set.fields.push_back({"T", "T0", {1, 2, 3, 4, 5, 6}, {0.1, 0.2, 0.3, 0.4, 0.5, 0.6}});
+  set.fields.push_back({"n", "sigma^-2", {6, 5, 4, 3, 2, 1}, {}});
+  set.parameters = {{"physics", {{"alpha", 0.9}, {"N", 220}}}, {"walls", {{"x", "inelastic"}}}};
+  return set;
+}
+
+TEST(FieldFile, RoundTrip) {
+  const auto folder = fresh_folder("roundtrip");
+  const auto written = example();
+  zerog::write_field_file(folder / "fields.h5", written);
+  const auto read = zerog::read_field_file(folder / "fields.h5");
+  EXPECT_EQ(read.grid.nx, 3);
+  EXPECT_EQ(read.grid.ny, 2);
+  EXPECT_EQ(read.grid.Lx_sigma, 30.0);
+  EXPECT_EQ(read.grid.lambda_sigma, 5.0);
+  EXPECT_EQ(read.parameters, written.parameters);
+  ASSERT_EQ(read.fields.size(), 2u);
+  const auto* T = read.find("T");
+  ASSERT_NE(T, nullptr);
+  EXPECT_EQ(T->value, written.fields[0].value);
+  EXPECT_EQ(T->error, written.fields[0].error);
+  EXPECT_EQ(T->unit, "T0");
+  EXPECT_TRUE(read.find("n")->error.empty());
+  std::ifstream xmf(folder / "fields.xmf");
+  std::string text((std::istreambuf_iterator<char>(xmf)), {});
+  EXPECT_NE(text.find("fields.h5:/fields/T_err"), std::string::npos);
+  EXPECT_NE(text.find("Dimensions=\"3 4\""), std::string::npos);  // ny+1, nx+1 nodes
+}
+
+TEST(FieldFile, GridCoordinatesInBothUnits) {
+  const auto g = example().grid;
+  EXPECT_EQ(g.centres(0), (std::vector<double>{5, 15, 25}));
+  EXPECT_EQ(g.edges(1, 5.0), (std::vector<double>{0, 2, 4}));
+}
+
+TEST(FieldFile, FailedWriteLeavesNoFile) {
+  const auto folder = fresh_folder("failed");
+  auto bad = example();
+  bad.fields[1].value.pop_back();
+  EXPECT_THROW(zerog::write_field_file(folder / "fields.h5", bad), zerog::InputError);
+  EXPECT_TRUE(fs::is_empty(folder));
+}
+
+TEST(AtomicWrite, InterruptedWriteLeavesOldContentAndNoPartialFile) {
+  const auto folder = fresh_folder("atomic");
+  zerog::write_text_atomically(folder / "summary.json", "old\n");
+  EXPECT_THROW(zerog::write_atomically(folder / "summary.json",
+                                       [](const fs::path& temporary) {
+                                         std::ofstream(temporary) << "half of the new";
+                                         throw zerog::RuntimeFailure("interrupted");
+                                       }),
+               zerog::RuntimeFailure);
+  std::ifstream in(folder / "summary.json");
+  std::string text((std::istreambuf_iterator<char>(in)), {});
+  EXPECT_EQ(text, "old\n");
+  EXPECT_EQ(std::distance(fs::directory_iterator(folder), fs::directory_iterator{}), 1);
+}
+
+TEST(OutputFolder, FinishedRunIsNotOverwrittenSilently) {
+  const auto folder = fresh_folder("finished");
+  zerog::write_json_atomically(folder / "summary.json", {{"done", true}});
+  EXPECT_THROW(zerog::prepare_output_folder(folder, false), zerog::InputError);
+  EXPECT_NO_THROW(zerog::prepare_output_folder(folder, true));
+}
+
+}  // namespace
