@@ -16,6 +16,7 @@ using Action = std::function<int()>;
 Action add_check(CLI::App& app);
 Action add_coefficients(CLI::App& app);
 Action add_plot(CLI::App& app);
+Action add_simulate(CLI::App& app);
 
 /// The options every case-reading subcommand shares: the case file and `--set` overrides.
 struct CaseOptions {

@@ -31,7 +31,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string("zerog ") + version());
   app.require_subcommand(1);
   std::vector<app::Action> actions{app::add_check(app), app::add_coefficients(app),
-                                   app::add_plot(app)};
+                                   app::add_simulate(app), app::add_plot(app)};
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

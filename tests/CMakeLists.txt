@@ -12,3 +12,8 @@ target_link_libraries(test_cli PRIVATE GTest::gtest_main nlohmann_json::nlohmann
 target_compile_definitions(test_cli PRIVATE ZEROG_EXE="$<TARGET_FILE:zerog>")
 add_dependencies(test_cli zerog)
 gtest_discover_tests(test_cli PROPERTIES LABELS integration)
+
+# The particle engine: invariants, bookkeeping, checkpoints (seconds).
+add_executable(test_particles test_particles.cpp)
+target_link_libraries(test_particles PRIVATE zerog_particles GTest::gtest_main)
+gtest_discover_tests(test_particles PROPERTIES LABELS integration)

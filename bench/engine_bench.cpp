@@ -1,0 +1,75 @@
+// Reports the particle engine's speed for the three configurations of the performance
+// target: pair collisions per second and events per second of the event loop, one core.
+//   engine_bench [--collisions-per-particle C] [--cell-size S ...] [--only a|b|c]
+// Each configuration is warmed up (20 collisions per particle) before timing.
+#include <chrono>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+
+#include "zerog/core/case.hpp"
+#include "zerog/particles/engine.hpp"
+
+namespace {
+using namespace zerog;
+
+struct Config {
+  std::string key, name, toml;
+};
+
+const std::vector<Config> kConfigs = {
+    {"a", "large box: L = 15 lambda, phi = 1e-3, N = 14062, alpha = 0.9, alpha_w = 0.6",
+     "[physics]\nL_over_lambda = 15\nalpha = 0.9\nalpha_w = 0.6\n"},
+    {"b", "small box: L = 15/8 lambda, phi = 1e-3, N = 220, alpha = 0.9, alpha_w = 0.6",
+     "[physics]\nL_over_lambda = 1.875\nalpha = 0.9\nalpha_w = 0.6\n"},
+    {"c", "elastic periodic: phi = 0.1, N = 14400",
+     "[physics]\nL_sigma = 336.28\nN = 14400\nalpha = 1\n[walls]\nx = \"periodic\"\ny = \"periodic\"\n"},
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  double per_particle = 100;
+  std::vector<double> cell_sizes;
+  std::string only;
+  for (int k = 1; k < argc; ++k) {
+    if (!std::strcmp(argv[k], "--collisions-per-particle") && k + 1 < argc) per_particle = std::stod(argv[++k]);
+    else if (!std::strcmp(argv[k], "--cell-size") && k + 1 < argc) cell_sizes.push_back(std::stod(argv[++k]));
+    else if (!std::strcmp(argv[k], "--only") && k + 1 < argc) only = argv[++k];
+    else {
+      fmt::print(stderr, "usage: engine_bench [--collisions-per-particle C] [--cell-size S ...] [--only a|b|c]\n");
+      return 2;
+    }
+  }
+  if (cell_sizes.empty()) cell_sizes.push_back(0.0);
+  fmt::print("{:<3} {:>9} {:>7} {:>12} {:>12} {:>13} {:>10} {:>9}\n", "cfg", "cell", "cells", "coll/s",
+             "events/s", "events/coll", "cross/coll", "B/disk");
+  for (const auto& config : kConfigs) {
+    if (!only.empty() && only != config.key) continue;
+    for (double cell : cell_sizes) {
+      auto c = parse_case(config.toml, config.key, {{"particles.cell_size", fmt::format("{}", cell)}});
+      particles::Engine engine(particles::EngineSettings::from_case(c));
+      const auto N = static_cast<std::uint64_t>(engine.size());
+      while (engine.tally().pair_collisions < 10 * N) engine.step();
+      const auto start_tally = engine.tally();
+      const auto target = start_tally.pair_collisions + static_cast<std::uint64_t>(per_particle * N / 2);
+      const auto t0 = std::chrono::steady_clock::now();
+      while (engine.tally().pair_collisions < target) engine.step();
+      const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const double collisions = double(engine.tally().pair_collisions - start_tally.pair_collisions);
+      const double events = double(engine.tally().events - start_tally.events);
+      const double crossings = double(engine.tally().cell_crossings - start_tally.cell_crossings);
+      // Per-disk memory: state, plan, history, cell links, queue (see engine.hpp).
+      const double bytes = (sizeof(double) * 4 * 2 + 16) + 32 + 16 + 8 + 16 +
+                           4.0 * engine.cells_per_side() * engine.cells_per_side() / N;
+      fmt::print("{:<3} {:9.3g} {:7} {:12.4g} {:12.4g} {:13.3g} {:10.3g} {:9.0f}\n", config.key,
+                 engine.cell_side(), engine.cells_per_side(), collisions / seconds, events / seconds,
+                 events / collisions, crossings / collisions, bytes);
+    }
+  }
+  for (const auto& config : kConfigs)
+    if (only.empty() || only == config.key) fmt::print("{}: {}\n", config.key, config.name);
+  return 0;
+}

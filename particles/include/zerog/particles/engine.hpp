@@ -1,0 +1,146 @@
+#pragma once
+// Event-driven dynamics of smooth inelastic hard disks (m = sigma = 1) in the box
+// [0, L]^2, with thermal, inelastic, elastic or periodic wall pairs and optional gravity
+// along -y.
+//
+// Scheduling, chosen for dilute gases (mean free path ~ 220 sigma) as well as dense ones:
+// - Cell lists whose side is set by the density (about 1/sqrt(n), never below sigma), so a
+//   crossing costs a few predictions and a free path a few crossings; `cell_size` tunes it.
+// - One calendar entry per particle: the earlier of its best pair event and its next
+//   boundary event (cell crossing or wall). A crossing keeps the pair event and only
+//   checks the disks of the cells that just became neighbours.
+// - Invalidation by collision counters: a pair event stores the partner's counter; a
+//   partner that has changed velocity since makes it stale, and a stale event re-predicts.
+// - Delayed states: each disk's position and velocity are stored at its own last event
+//   time; the time origin is reset every kResetEvents events so long runs keep precision.
+#include <array>
+#include <cstdint>
+#include <iosfwd>
+#include <limits>
+#include <vector>
+
+#include "zerog/core/case.hpp"
+#include "zerog/particles/event_queue.hpp"
+#include "zerog/particles/random.hpp"
+#include "zerog/particles/vector.hpp"
+
+namespace zerog::particles {
+
+inline constexpr double kNever = std::numeric_limits<double>::infinity();
+
+/// Walls are numbered 2 * axis + side: 0 left, 1 right, 2 bottom, 3 top.
+inline constexpr std::array<const char*, 4> kWallNames{"left", "right", "bottom", "top"};
+
+struct EngineSettings {
+  std::int64_t N = 0;
+  double L = 0;                      ///< box side in sigma
+  std::array<WallKind, kDim> walls{WallKind::periodic, WallKind::periodic};
+  double alpha = 1, alpha_w = 1;
+  std::array<double, 4> wall_temperature{1, 1, 1, 1};
+  double T_initial = 1;
+  double gravity = 0;                ///< along -y
+  double tc_time = 0;                ///< TC model: elastic if either disk collided this recently
+  double cell_size = 0;              ///< 0: chosen from the density
+  std::uint64_t seed = 1;
+
+  static EngineSettings from_case(const Case& c);
+};
+
+/// Exact per-run bookkeeping; energies in T0.
+struct Tally {
+  std::uint64_t events = 0, pair_collisions = 0, cell_crossings = 0, stale_events = 0;
+  std::array<std::uint64_t, 4> wall_collisions{};
+  std::array<double, 4> wall_energy_in{};  ///< energy given to the gas by each wall (thermal)
+  double energy_loss_collisions = 0;
+  double energy_loss_sidewalls = 0;        ///< lost at inelastic walls
+  double virial = 0;                       ///< sum over collisions of r_ij . delta p (sigma |dp|)
+};
+
+class Engine {
+ public:
+  explicit Engine(const EngineSettings& settings);
+
+  /// Processes the next event. Throws RuntimeFailure on inelastic collapse.
+  void step();
+  /// Processes every event up to `t` (absolute), then brings all disks to `t`.
+  void advance_to(double t);
+  /// Brings every disk to the current time and resets the time origin there; the state
+  /// (and so the future) is a function of the event count alone.
+  void synchronise();
+
+  double time() const { return origin_ + now_; }        ///< absolute simulated time
+  double next_event_time() const { return origin_ + queue_.top_time(); }
+  std::int64_t size() const { return static_cast<std::int64_t>(disks_.size()); }
+  const EngineSettings& settings() const { return settings_; }
+  const Tally& tally() const { return tally_; }
+  double cell_side() const { return cell_side_; }
+  int cells_per_side() const { return cells_; }
+
+  /// Position and velocity of disk i at the current time (read-only; measuring never
+  /// changes the dynamics).
+  Vec position(std::int64_t i) const;
+  Vec velocity(std::int64_t i) const;
+  double kinetic_energy() const;
+  double potential_energy() const;
+  Vec momentum() const;
+  /// Largest (sigma - distance) / sigma over all pairs now, 0 if none overlap.
+  double max_overlap() const;
+
+  /// Exact state: a run loaded from it continues bit for bit as the saved one would.
+  void save(std::ostream& out) const;
+  void load(std::istream& in);
+
+  static constexpr std::uint64_t kResetEvents = std::uint64_t{1} << 22;
+
+ private:
+  struct Disk {  // delayed state: r and v hold at local time t
+    Vec r, v;
+    double t = 0;
+    std::int32_t cell = 0;
+    std::uint32_t collisions = 0;
+  };
+  struct Plan {  // the disk's candidate events
+    double pair_time = kNever;
+    std::int32_t partner = -1;
+    std::uint32_t partner_collisions = 0;
+    double boundary_time = kNever;
+    std::int8_t axis = 0, direction = 0, wall = -1;  // wall >= 0: a wall hit, else a crossing
+  };
+  struct Bookkeeping {  // per-disk history for the TC model and collapse detection
+    double last_collision = -kNever;
+    std::uint32_t rapid_collisions = 0;
+  };
+
+  void place_disks();
+  void build_cells();
+  void link(std::int32_t i, std::int32_t cell);
+  void unlink(std::int32_t i);
+  void bring_to_now(std::int32_t i);
+  Vec acceleration() const;
+  Vec separation(const Vec& from, const Vec& to) const;  // minimum image
+  double pair_time(std::int32_t i, std::int32_t j) const;
+  void scan_cell(std::int32_t i, std::int32_t cell);
+  void plan_pairs(std::int32_t i);
+  void plan_boundary(std::int32_t i);
+  void schedule(std::int32_t i);
+  void collide(std::int32_t i, std::int32_t j);
+  void hit_wall(std::int32_t i, int wall);
+  void cross_cell(std::int32_t i, int axis, int direction);
+  std::int32_t cell_index(const std::array<int, kDim>& c) const;
+  std::array<int, kDim> cell_coordinates(std::int32_t cell) const;
+
+  EngineSettings settings_;
+  int cells_ = 1;
+  double cell_side_ = 1;
+  double now_ = 0, origin_ = 0;
+  double collapse_interval_ = 0;
+  std::vector<Disk> disks_;
+  std::vector<Plan> plans_;
+  std::vector<Bookkeeping> history_;
+  std::vector<std::int32_t> head_, next_, previous_;
+  mutable EventQueue queue_;  // finding the top moves the calendar, not the state
+  Random random_;
+  Tally tally_;
+};
+
+}  // namespace zerog::particles

@@ -1,0 +1,203 @@
+#pragma once
+// The event calendar: one entry per particle, keyed by the time of that particle's
+// earliest event, ordered by (time, particle) so that ties pop in a fixed order and the
+// pop sequence depends only on the keys (a queue rebuilt from a checkpoint pops exactly as
+// the original did).
+//
+// A calendar queue (after G. Paul, J. Comput. Phys. 221, 615 (2007)): time is cut into
+// buckets of equal width, each an unordered linked list; only the current bucket is kept
+// as a small binary heap. Updating a key is O(1) on average (unlink, relink) instead of a
+// sift through a heap of N entries, which matters because in a dilute gas most events are
+// cell crossings that each move one key. Keys beyond the calendar's horizon wait in an
+// overflow list that is sorted into buckets once per turn of the calendar. The bucket
+// width is set from the keys at each rebuild (about two keys per bucket).
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <vector>
+
+namespace zerog::particles {
+
+class EventQueue {
+ public:
+  explicit EventQueue(std::int32_t n = 0) { reset(n); }
+
+  /// n entries, all at time +infinity.
+  void reset(std::int32_t n) {
+    time_.assign(static_cast<std::size_t>(n), std::numeric_limits<double>::infinity());
+    rebuild(0.0);
+  }
+  std::int32_t size() const { return static_cast<std::int32_t>(time_.size()); }
+  double time(std::int32_t id) const { return time_[id]; }
+
+  std::int32_t top() {
+    settle();
+    return heap_.empty() ? 0 : heap_[0];
+  }
+  double top_time() {
+    settle();
+    return heap_.empty() ? std::numeric_limits<double>::infinity() : time_[heap_[0]];
+  }
+
+  /// Sets the key of `id`.
+  void update(std::int32_t id, double t) {
+    remove(id);
+    time_[id] = t;
+    insert(id);
+  }
+
+  /// Subtracts `origin` from every key (the time-origin reset keeps long runs precise) and
+  /// re-fits the calendar to the keys.
+  void shift(double origin) {
+    for (auto& t : time_) t -= origin;
+    rebuild(0.0);
+  }
+
+  /// Re-fits the bucket width to the keys; `now` is a lower bound of every key.
+  void rebuild(double now) {
+    const auto n = static_cast<std::int32_t>(time_.size());
+    double sum = 0;
+    std::int64_t finite = 0;
+    for (double t : time_)
+      if (std::isfinite(t)) sum += t - now, ++finite;
+    buckets_ = 16;
+    while (buckets_ < n) buckets_ *= 2;
+    const double mean = finite > 0 ? sum / static_cast<double>(finite) : 1.0;
+    width_ = mean > 0 ? 2.0 * mean / std::max<std::int32_t>(n, 1) : 1.0;
+    current_ = bucket_of(now);
+    head_.assign(static_cast<std::size_t>(buckets_) + 1, -1);
+    next_.assign(static_cast<std::size_t>(n), -1);
+    previous_.assign(static_cast<std::size_t>(n), -1);
+    slot_.assign(static_cast<std::size_t>(n), kNowhere);
+    heap_.clear();
+    in_buckets_ = in_overflow_ = 0;
+    for (std::int32_t i = 0; i < n; ++i) insert(i);
+  }
+
+ private:
+  static constexpr std::int32_t kNowhere = -1;
+  // slot_[id]: >= 0 a bucket list (buckets_ is the overflow list); < -1 the heap, at
+  // position -(slot + 2).
+  static std::int32_t heap_slot(std::int32_t position) { return -(position + 2); }
+
+  std::int64_t bucket_of(double t) const {
+    const double b = std::floor(t / width_);
+    return b < 9e18 ? static_cast<std::int64_t>(b) : std::numeric_limits<std::int64_t>::max();
+  }
+  bool before(std::int32_t a, std::int32_t b) const {
+    return time_[a] < time_[b] || (time_[a] == time_[b] && a < b);
+  }
+
+  void insert(std::int32_t id) {
+    const std::int64_t b = bucket_of(time_[id]);
+    if (b <= current_) return heap_push(id);
+    const auto list = b < current_ + buckets_ ? static_cast<std::int32_t>(b % buckets_) : buckets_;
+    link(id, list);
+  }
+  void remove(std::int32_t id) {
+    const std::int32_t s = slot_[id];
+    if (s >= 0) unlink(id);
+    else if (s < -1) heap_erase(-(s + 2));
+  }
+  void link(std::int32_t id, std::int32_t list) {
+    slot_[id] = list;
+    previous_[id] = -1;
+    next_[id] = head_[list];
+    if (head_[list] >= 0) previous_[head_[list]] = id;
+    head_[list] = id;
+    ++(list == buckets_ ? in_overflow_ : in_buckets_);
+  }
+  void unlink(std::int32_t id) {
+    if (previous_[id] >= 0) next_[previous_[id]] = next_[id];
+    else head_[slot_[id]] = next_[id];
+    if (next_[id] >= 0) previous_[next_[id]] = previous_[id];
+    --(slot_[id] == buckets_ ? in_overflow_ : in_buckets_);
+    slot_[id] = kNowhere;
+  }
+
+  /// Moves the calendar forward until the current bucket holds the minimum.
+  void settle() {
+    while (heap_.empty()) {
+      if (in_buckets_ == 0) {
+        if (in_overflow_ == 0) return;
+        jump_to_overflow_minimum();
+        continue;
+      }
+      ++current_;
+      if (current_ % buckets_ == 0) sort_overflow();
+      const auto list = static_cast<std::int32_t>(current_ % buckets_);
+      for (std::int32_t id = head_[list]; id >= 0;) {
+        const std::int32_t following = next_[id];
+        if (bucket_of(time_[id]) <= current_) unlink(id), heap_push(id);
+        id = following;
+      }
+    }
+  }
+  /// At the start of a turn, overflow keys within the new horizon go to their buckets.
+  void sort_overflow() {
+    for (std::int32_t id = head_[buckets_]; id >= 0;) {
+      const std::int32_t following = next_[id];
+      if (bucket_of(time_[id]) < current_ + buckets_) unlink(id), insert(id);
+      id = following;
+    }
+  }
+  /// Every remaining key is far ahead: restart the calendar at the earliest of them.
+  void jump_to_overflow_minimum() {
+    double earliest = std::numeric_limits<double>::infinity();
+    for (std::int32_t id = head_[buckets_]; id >= 0; id = next_[id]) earliest = std::min(earliest, time_[id]);
+    if (!std::isfinite(earliest)) {  // nothing will ever happen: all keys are infinite
+      for (std::int32_t id = head_[buckets_]; id >= 0;) {
+        const std::int32_t following = next_[id];
+        unlink(id), heap_push(id);
+        id = following;
+      }
+      return;
+    }
+    rebuild(earliest);
+  }
+
+  void heap_place(std::int32_t k, std::int32_t id) { heap_[k] = id, slot_[id] = heap_slot(k); }
+  void heap_push(std::int32_t id) {
+    heap_.push_back(id);
+    heap_up(static_cast<std::int32_t>(heap_.size()) - 1);
+  }
+  void heap_erase(std::int32_t k) {
+    const std::int32_t id = heap_[k], last = heap_.back();
+    heap_.pop_back();
+    slot_[id] = kNowhere;
+    if (id == last) return;
+    heap_place(k, last);
+    heap_up(k);
+    heap_down(slot_[last] < -1 ? -(slot_[last] + 2) : k);
+  }
+  void heap_up(std::int32_t k) {
+    const std::int32_t id = heap_[k];
+    while (k > 0) {
+      const std::int32_t parent = (k - 1) / 2;
+      if (!before(id, heap_[parent])) break;
+      heap_place(k, heap_[parent]);
+      k = parent;
+    }
+    heap_place(k, id);
+  }
+  void heap_down(std::int32_t k) {
+    const std::int32_t id = heap_[k], n = static_cast<std::int32_t>(heap_.size());
+    while (true) {
+      std::int32_t child = 2 * k + 1;
+      if (child >= n) break;
+      if (child + 1 < n && before(heap_[child + 1], heap_[child])) ++child;
+      if (!before(heap_[child], id)) break;
+      heap_place(k, heap_[child]);
+      k = child;
+    }
+    heap_place(k, id);
+  }
+
+  std::vector<double> time_;
+  std::vector<std::int32_t> head_, next_, previous_, slot_, heap_;
+  std::int32_t buckets_ = 16, in_buckets_ = 0, in_overflow_ = 0;
+  std::int64_t current_ = 0;
+  double width_ = 1.0;
+};
+
+}  // namespace zerog::particles

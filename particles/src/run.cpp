@@ -1,0 +1,233 @@
+#include "zerog/particles/run.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+
+#include <fmt/format.h>
+
+#include "zerog/core/errors.hpp"
+#include "zerog/core/output.hpp"
+#include "zerog/core/version.hpp"
+#include "zerog/particles/engine.hpp"
+
+namespace zerog::particles {
+namespace fs = std::filesystem;
+namespace {
+
+volatile std::sig_atomic_t g_signal = 0;
+extern "C" void on_signal(int signal) { g_signal = signal; }
+
+/// Installs the SIGINT/SIGTERM handlers for the lifetime of a run.
+class SignalGuard {
+ public:
+  SignalGuard() {
+    g_signal = 0;
+    struct sigaction action {};
+    action.sa_handler = on_signal;
+    sigemptyset(&action.sa_mask);
+    sigaction(SIGINT, &action, &old_int_);
+    sigaction(SIGTERM, &action, &old_term_);
+  }
+  ~SignalGuard() {
+    sigaction(SIGINT, &old_int_, nullptr);
+    sigaction(SIGTERM, &old_term_, nullptr);
+  }
+
+ private:
+  struct sigaction old_int_ {}, old_term_ {};
+};
+
+/// Where a run stands; saved in the checkpoint beside the engine state.
+struct Progress {
+  int phase = 0;  // 0 warmup, 1 sample, 2 done
+  std::uint64_t phase_start_collisions = 0;
+  double phase_start_time = 0;
+  double loop_seconds = 0;  // wall-clock seconds spent in the event loop, over all resumes
+  double kinetic_energy_start = 0, potential_energy_start = 0;
+};
+
+const char* phase_name(int phase) { return phase == 0 ? "warmup" : "sample"; }
+
+/// A hash of every position and velocity bit: equal states have equal checksums.
+std::string state_checksum(const Engine& e) {
+  std::uint64_t h = 1469598103934665603ULL;
+  auto mix = [&](double x) {
+    std::uint64_t bits;
+    std::memcpy(&bits, &x, sizeof bits);
+    for (int k = 0; k < 8; ++k) h = (h ^ ((bits >> (8 * k)) & 0xff)) * 1099511628211ULL;
+  };
+  for (std::int64_t i = 0; i < e.size(); ++i) {
+    const Vec r = e.position(i), v = e.velocity(i);
+    for (int a = 0; a < kDim; ++a) mix(r[a]), mix(v[a]);
+  }
+  return fmt::format("{:016x}", h);
+}
+
+void write_checkpoint(const fs::path& file, const Engine& engine, const Progress& progress,
+                      const nlohmann::json& parameters) {
+  write_atomically(file, [&](const fs::path& temporary) {
+    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
+    const std::string header = parameters.dump();
+    const std::uint64_t size = header.size();
+    out.write(reinterpret_cast<const char*>(&size), sizeof size);
+    out.write(header.data(), static_cast<std::streamsize>(size));
+    out.write(reinterpret_cast<const char*>(&progress), sizeof progress);
+    engine.save(out);
+    out.flush();
+    if (!out) throw RuntimeFailure(fmt::format("{}: cannot write the checkpoint", file.string()));
+  });
+}
+
+/// Reads the parameters a checkpoint was made with; the stream is left at the progress.
+nlohmann::json read_checkpoint_header(std::ifstream& in, const fs::path& file) {
+  std::uint64_t size = 0;
+  in.read(reinterpret_cast<char*>(&size), sizeof size);
+  if (!in || size > (1u << 24)) throw RuntimeFailure(fmt::format("{}: not a zerog checkpoint", file.string()));
+  std::string header(size, '\0');
+  in.read(header.data(), static_cast<std::streamsize>(size));
+  try {
+    return nlohmann::json::parse(header);
+  } catch (const nlohmann::json::exception&) {
+    throw RuntimeFailure(fmt::format("{}: not a zerog checkpoint", file.string()));
+  }
+}
+
+/// What must agree for a checkpoint to be resumed: everything but how often to checkpoint.
+nlohmann::json resume_key(nlohmann::json parameters) {
+  parameters["particles"].erase("checkpoint_interval");
+  return parameters;
+}
+
+}  // namespace
+
+nlohmann::json run_simulation(const Case& c, const RunOptions& options) {
+  using Clock = std::chrono::steady_clock;
+  const fs::path checkpoint = options.out / "checkpoint.bin";
+  prepare_output_folder(options.out, options.overwrite);
+  Engine engine(EngineSettings::from_case(c));
+  Progress progress;
+  progress.kinetic_energy_start = engine.kinetic_energy();
+  progress.potential_energy_start = engine.potential_energy();
+  bool resumed = false;
+  if (fs::exists(checkpoint) && !options.overwrite) {
+    std::ifstream in(checkpoint, std::ios::binary);
+    if (resume_key(read_checkpoint_header(in, checkpoint)) != resume_key(c.parameters))
+      throw InputError(fmt::format("--out {}: holds a checkpoint of a different case; use another folder "
+                                   "or --overwrite to start afresh", options.out.string()));
+    in.read(reinterpret_cast<char*>(&progress), sizeof progress);
+    engine.load(in);
+    resumed = true;
+    fmt::print(stderr, "zerog simulate: resuming {} at {} collisions, t = {:.6g} tau\n",
+               phase_name(progress.phase), engine.tally().pair_collisions, engine.time());
+  }
+
+  const SignalGuard signals;
+  const auto N = static_cast<double>(engine.size());
+  auto phase_length = [&](int phase) { return phase == 0 ? c.particles.warmup : c.particles.sample; };
+  const auto run_start = Clock::now();
+  auto last_checkpoint = run_start, last_report = run_start;
+  while (progress.phase < 2) {
+    const RunLength length = phase_length(progress.phase);
+    const bool by_time = length.unit == RunLength::Unit::time;
+    const auto target_collisions =
+        progress.phase_start_collisions + static_cast<std::uint64_t>(std::ceil(length.value * N / 2.0));
+    const double target_time = progress.phase_start_time + length.value;
+    auto finished = [&] {
+      return by_time ? engine.next_event_time() > target_time
+                     : engine.tally().pair_collisions >= target_collisions;
+    };
+    while (!finished()) {
+      const auto chunk_start = Clock::now();
+      for (int k = 0; k < 4096 && !finished(); ++k) engine.step();
+      const auto now = Clock::now();
+      progress.loop_seconds += std::chrono::duration<double>(now - chunk_start).count();
+      if (g_signal != 0) {
+        write_checkpoint(checkpoint, engine, progress, c.parameters);
+        throw RuntimeFailure(fmt::format("interrupted by signal {} at {} collisions; checkpoint written to {}: "
+                                         "run the same command to resume", static_cast<int>(g_signal),
+                                         engine.tally().pair_collisions, checkpoint.string()));
+      }
+      if (c.particles.checkpoint_interval > 0 &&
+          std::chrono::duration<double>(now - last_checkpoint).count() >= c.particles.checkpoint_interval) {
+        write_checkpoint(checkpoint, engine, progress, c.parameters);
+        last_checkpoint = Clock::now();
+      }
+      if (options.progress && std::chrono::duration<double>(now - run_start).count() > 3.0 &&
+          std::chrono::duration<double>(now - last_report).count() > 5.0) {
+        const double done = by_time ? (engine.time() - progress.phase_start_time) / std::max(length.value, 1e-300)
+                                    : double(engine.tally().pair_collisions - progress.phase_start_collisions) /
+                                          std::max<double>(1, target_collisions - progress.phase_start_collisions);
+        const double rate = engine.tally().pair_collisions / std::max(progress.loop_seconds, 1e-9);
+        const double elapsed = std::chrono::duration<double>(now - run_start).count();
+        fmt::print(stderr, "zerog simulate: {} {:5.1f}% | {} collisions | {:.3g} collisions/s | t = {:.6g} tau | ETA {:.0f} s\n",
+                   phase_name(progress.phase), 100 * done, engine.tally().pair_collisions, rate, engine.time(),
+                   done > 0 ? elapsed * (1 - done) / done : 0.0);
+        last_report = now;
+      }
+    }
+    if (by_time) engine.advance_to(target_time);
+    else engine.synchronise();
+    ++progress.phase;
+    progress.phase_start_collisions = engine.tally().pair_collisions;
+    progress.phase_start_time = engine.time();
+  }
+
+  const Tally& t = engine.tally();
+  const double ke_end = engine.kinetic_energy(), pe_end = engine.potential_energy();
+  double energy_in = 0;
+  nlohmann::json wall_collisions, wall_energy;
+  for (int w = 0; w < 4; ++w) {
+    wall_collisions[kWallNames[w]] = t.wall_collisions[w];
+    wall_energy[kWallNames[w]] = t.wall_energy_in[w];
+    energy_in += t.wall_energy_in[w];
+  }
+  const double balance = (ke_end + pe_end) - (progress.kinetic_energy_start + progress.potential_energy_start) -
+                         (energy_in - t.energy_loss_collisions - t.energy_loss_sidewalls);
+  std::uint64_t wall_total = 0;
+  for (auto n : t.wall_collisions) wall_total += n;
+  nlohmann::json summary = {
+      {"command", "simulate"},
+      {"zerog_version", version()},
+      {"parameters", c.parameters},
+      {"N", engine.size()},
+      {"L_sigma", c.derived.L_sigma},
+      {"lambda_sigma", c.derived.lambda_sigma},
+      {"packing_fraction", c.derived.packing_fraction},
+      {"seed", c.particles.seed},
+      {"resumed", resumed},
+      {"collisions", t.pair_collisions},
+      {"wall_collisions", wall_total},
+      {"wall_collisions_by_wall", wall_collisions},
+      {"cell_crossings", t.cell_crossings},
+      {"stale_events", t.stale_events},
+      {"events", t.events},
+      {"sim_time", engine.time()},
+      {"wall_seconds", progress.loop_seconds},
+      {"collisions_per_second", t.pair_collisions / std::max(progress.loop_seconds, 1e-9)},
+      {"events_per_second", t.events / std::max(progress.loop_seconds, 1e-9)},
+      {"cells_per_side", engine.cells_per_side()},
+      {"cell_side_sigma", engine.cell_side()},
+      {"energy_in", energy_in},
+      {"energy_in_by_wall", wall_energy},
+      {"energy_loss_collisions", t.energy_loss_collisions},
+      {"energy_loss_sidewalls", t.energy_loss_sidewalls},
+      {"kinetic_energy_start", progress.kinetic_energy_start},
+      {"kinetic_energy_end", ke_end},
+      {"potential_energy_start", progress.potential_energy_start},
+      {"potential_energy_end", pe_end},
+      {"energy_budget_residual", balance},
+      {"T_final", ke_end / (0.5 * kDim * N)},
+      {"max_overlap", engine.max_overlap()},
+      {"state_checksum", state_checksum(engine)},
+  };
+  write_json_atomically(options.out / "summary.json", summary);
+  std::error_code ignored;
+  fs::remove(checkpoint, ignored);
+  return summary;
+}
+
+}  // namespace zerog::particles

@@ -1,0 +1,151 @@
+// Particle engine: exact invariants and bookkeeping (fixed seeds).
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "zerog/core/case.hpp"
+#include "zerog/core/errors.hpp"
+#include "zerog/particles/engine.hpp"
+#include "zerog/particles/event_queue.hpp"
+
+namespace {
+using namespace zerog;
+using namespace zerog::particles;
+
+Engine make_engine(const std::string& toml, std::vector<Override> set = {}) {
+  return Engine(EngineSettings::from_case(parse_case(toml, "test", set)));
+}
+
+const std::string kPeriodicElastic =
+    "[physics]\nL_sigma = 100\nN = 1273\nalpha = 1\n[walls]\nx = \"periodic\"\ny = \"periodic\"\n";  // phi = 0.1
+
+TEST(EventQueue, DrainsLikeASortedReference) {
+  Random random(7);
+  const std::int32_t n = 500;
+  EventQueue queue(n);
+  std::vector<double> key(n);
+  for (std::int32_t i = 0; i < n; ++i) {
+    key[i] = i % 50 == 0 ? kNever : random.uniform() * 100.0;
+    if (i % 7 == 0) key[i] = 42.0;  // ties pop by id
+    queue.update(i, key[i]);
+  }
+  queue.rebuild(0.0);
+  double last = -1;
+  for (int step = 0; step < 20000; ++step) {
+    std::vector<std::int32_t> order(n);
+    for (std::int32_t i = 0; i < n; ++i) order[i] = i;
+    const auto expected = *std::min_element(order.begin(), order.end(), [&](auto a, auto b) {
+      return key[a] < key[b] || (key[a] == key[b] && a < b);
+    });
+    ASSERT_EQ(queue.top(), expected) << "step " << step;
+    ASSERT_EQ(queue.top_time(), key[expected]);
+    if (!std::isfinite(key[expected])) break;
+    ASSERT_GE(key[expected], last);
+    last = key[expected];
+    // Like the engine: the popped entry moves later; now and then another moves anywhere ahead.
+    key[expected] += random.uniform() < 0.01 ? 1e4 : random.uniform() * 2.0;
+    queue.update(expected, key[expected]);
+    if (step % 3 == 0) {
+      const auto other = static_cast<std::int32_t>(random.uniform() * n);
+      key[other] = random.uniform() < 0.05 ? kNever : last + random.uniform() * 5.0;
+      queue.update(other, key[other]);
+    }
+    if (step == 10000) {  // the time-origin reset keeps the order
+      for (auto& k : key) k -= last;
+      queue.shift(last);
+      last = 0;
+    }
+  }
+}
+
+TEST(Engine, ElasticPeriodicConservesEnergyAndMomentumWithoutOverlap) {
+  auto engine = make_engine(kPeriodicElastic);
+  const double e0 = engine.kinetic_energy();
+  const Vec p0 = engine.momentum();
+  EXPECT_LT(std::abs(p0[0]) + std::abs(p0[1]), 1e-10);
+  double worst_overlap = 0;
+  while (engine.tally().pair_collisions < 1000000) {
+    engine.step();
+    if (engine.tally().events % 100000 == 0) worst_overlap = std::max(worst_overlap, engine.max_overlap());
+  }
+  engine.synchronise();
+  EXPECT_NEAR(engine.kinetic_energy() / e0, 1.0, 1e-11);
+  const Vec p = engine.momentum();
+  EXPECT_LT(std::abs(p[0]) + std::abs(p[1]), 1e-9);
+  EXPECT_LT(std::max(worst_overlap, engine.max_overlap()), 1e-10);
+  EXPECT_EQ(engine.tally().energy_loss_collisions, 0.0);
+}
+
+TEST(Engine, EnergyBudgetClosesWithThermalAndInelasticWalls) {
+  for (const std::string gravity : {"0", "0.002"}) {
+    auto engine = make_engine("[physics]\nL_over_lambda = 1.875\nalpha = 0.8\nalpha_w = 0.5\ngravity = " +
+                              gravity + "\n");
+    const double start = engine.kinetic_energy() + engine.potential_energy();
+    while (engine.tally().pair_collisions < 50000) engine.step();
+    engine.synchronise();
+    const auto& t = engine.tally();
+    double in = 0;
+    for (double w : t.wall_energy_in) in += w;
+    const double change = engine.kinetic_energy() + engine.potential_energy() - start;
+    const double residual = change - (in - t.energy_loss_collisions - t.energy_loss_sidewalls);
+    EXPECT_LT(std::abs(residual), 1e-12 * (std::abs(in) + t.energy_loss_collisions)) << "gravity " << gravity;
+    EXPECT_GT(t.energy_loss_sidewalls, 0.0);
+    EXPECT_GT(t.wall_collisions[2] + t.wall_collisions[3], 0u);
+    EXPECT_LT(engine.max_overlap(), 1e-10);
+  }
+}
+
+TEST(Engine, CheckpointResumesBitForBit) {
+  const std::string toml = "[physics]\nL_over_lambda = 1.875\nalpha = 0.9\nalpha_w = 0.7\n";
+  auto original = make_engine(toml);
+  // Past a time-origin reset, so the saved state has a non-zero origin.
+  while (original.tally().events < Engine::kResetEvents + 12345) original.step();
+  std::stringstream saved;
+  original.save(saved);
+  auto resumed = make_engine(toml, {{"particles.seed", "99"}});  // state comes from the file
+  resumed.load(saved);
+  for (int k = 0; k < 300000; ++k) original.step(), resumed.step();
+  ASSERT_EQ(original.time(), resumed.time());
+  for (std::int64_t i = 0; i < original.size(); ++i) {
+    for (int a = 0; a < kDim; ++a) {
+      ASSERT_EQ(original.position(i)[a], resumed.position(i)[a]);
+      ASSERT_EQ(original.velocity(i)[a], resumed.velocity(i)[a]);
+    }
+  }
+  EXPECT_EQ(original.tally().pair_collisions, resumed.tally().pair_collisions);
+  EXPECT_EQ(original.tally().energy_loss_sidewalls, resumed.tally().energy_loss_sidewalls);
+}
+
+TEST(Engine, SameSeedSameRunOtherSeedOtherRun) {
+  const std::string toml = "[physics]\nL_over_lambda = 1.875\nalpha = 0.9\nalpha_w = 0.7\n";
+  auto a = make_engine(toml), b = make_engine(toml), c = make_engine(toml, {{"particles.seed", "2"}});
+  for (int k = 0; k < 100000; ++k) a.step(), b.step(), c.step();
+  EXPECT_EQ(a.kinetic_energy(), b.kinetic_energy());
+  EXPECT_NE(a.kinetic_energy(), c.kinetic_energy());
+}
+
+TEST(Engine, InelasticCollapseIsDetectedAndTheTcModelAvoidsIt) {
+  const std::string toml =
+      "[physics]\nL_sigma = 40\nN = 500\nalpha = 0.05\n[walls]\nx = \"periodic\"\ny = \"periodic\"\n";
+  auto collapsing = make_engine(toml);
+  EXPECT_THROW(
+      {
+        while (collapsing.tally().pair_collisions < 2000000) collapsing.step();
+      },
+      RuntimeFailure);
+  auto tc = make_engine(toml, {{"particles.tc_time", "1e-4"}});
+  EXPECT_NO_THROW({
+    while (tc.tally().pair_collisions < 200000) tc.step();
+  });
+  EXPECT_LT(tc.max_overlap(), 1e-9);
+}
+
+TEST(Engine, RejectsAPeriodicBoxTooSmallForItsCells) {
+  EXPECT_THROW(make_engine("[physics]\nL_sigma = 2.5\nN = 1\nalpha = 1\n[walls]\nx = \"periodic\"\n"),
+               InputError);
+}
+
+}  // namespace
