@@ -17,3 +17,8 @@ gtest_discover_tests(test_cli PROPERTIES LABELS integration)
 add_executable(test_particles test_particles.cpp)
 target_link_libraries(test_particles PRIVATE zerog_particles GTest::gtest_main)
 gtest_discover_tests(test_particles PROPERTIES LABELS integration)
+
+# The particle engine against published and analytic references (statistical, seconds).
+add_executable(test_particles_physics test_particles_physics.cpp)
+target_link_libraries(test_particles_physics PRIVATE zerog_particles GTest::gtest_main)
+gtest_discover_tests(test_particles_physics PROPERTIES LABELS integration)

@@ -8,7 +8,10 @@
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include <csignal>
+#include <spawn.h>
 #include <sys/wait.h>
+#include <thread>
 
 namespace {
 namespace fs = std::filesystem;
@@ -165,6 +168,76 @@ TEST(Coefficients, RangeToFolderRefusesToOverwrite) {
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.output.find("holds a finished run"), std::string::npos) << r.output;
   EXPECT_EQ(run("coefficients --range 0.5:1:6 --overwrite --out " + out.string()).status, 0);
+}
+
+const std::string kSmallRun = "[physics]\nL_over_lambda = 1.875\nalpha = 0.9\nalpha_w = 0.7\n"
+                              "[particles]\nwarmup = 100\nsample = 6000\ncheckpoint_interval = 0\n";
+
+nlohmann::json read_summary(const fs::path& folder) {
+  std::ifstream in(folder / "summary.json");
+  return nlohmann::json::parse(in);
+}
+
+TEST(Simulate, SummaryHasEveryKeyAndTheBudgetCloses) {
+  const fs::path out = fs::temp_directory_path() / "zerog_cli_simulate";
+  fs::remove_all(out);
+  const auto file = write_case("run.toml", kSmallRun);
+  const auto r = run("simulate --quiet " + file.string() + " --set particles.sample=500 --out " + out.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto s = read_summary(out);
+  for (const char* key : {"N", "L_sigma", "seed", "collisions", "wall_collisions", "events", "sim_time",
+                          "wall_seconds", "collisions_per_second", "events_per_second", "energy_in",
+                          "energy_loss_collisions", "energy_loss_sidewalls", "kinetic_energy_start",
+                          "kinetic_energy_end", "T_final", "max_overlap"})
+    EXPECT_TRUE(s.contains(key)) << key;
+  EXPECT_EQ(s["N"], 220);
+  EXPECT_GE(s["collisions"].get<double>(), 600.0 * 220 / 2);
+  EXPECT_LT(std::abs(s["energy_budget_residual"].get<double>()), 1e-9 * s["energy_in"].get<double>());
+  EXPECT_EQ(s["max_overlap"], 0.0);
+  EXPECT_FALSE(fs::exists(out / "checkpoint.bin"));
+  EXPECT_EQ(run("simulate --quiet " + file.string() + " --out " + out.string()).status, 2);  // finished run kept
+}
+
+TEST(Simulate, KilledRunResumesToTheSameResult) {
+  const auto file = write_case("resume.toml", kSmallRun);
+  const fs::path whole = fs::temp_directory_path() / "zerog_cli_whole", killed = fs::temp_directory_path() / "zerog_cli_killed";
+  fs::remove_all(whole);
+  fs::remove_all(killed);
+  ASSERT_EQ(run("simulate --quiet " + file.string() + " --out " + whole.string()).status, 0);
+
+  const std::string exe = ZEROG_EXE, out = killed.string(), path = file.string();
+  std::vector<char*> argv{const_cast<char*>(exe.c_str()), const_cast<char*>("simulate"), const_cast<char*>("--quiet"),
+                          const_cast<char*>(path.c_str()), const_cast<char*>("--out"), const_cast<char*>(out.c_str()),
+                          nullptr};
+  pid_t child = 0;
+  ASSERT_EQ(posix_spawn(&child, exe.c_str(), nullptr, nullptr, argv.data(), environ), 0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(700));
+  kill(child, SIGTERM);
+  int status = 0;
+  waitpid(child, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status));
+  ASSERT_EQ(WEXITSTATUS(status), 1) << "the run finished before the signal: make it longer";
+  ASSERT_TRUE(fs::exists(killed / "checkpoint.bin"));
+  ASSERT_FALSE(fs::exists(killed / "summary.json"));
+
+  const auto r = run("simulate --quiet " + path + " --out " + out);
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("resuming"), std::string::npos) << r.output;
+  const auto a = read_summary(whole), b = read_summary(killed);
+  for (const char* key : {"state_checksum", "collisions", "events", "wall_collisions", "sim_time", "energy_in",
+                          "energy_loss_collisions", "energy_loss_sidewalls", "kinetic_energy_end", "T_final"})
+    EXPECT_EQ(a[key], b[key]) << key;
+  EXPECT_TRUE(b["resumed"].get<bool>());
+}
+
+TEST(Simulate, CheckpointOfAnotherCaseIsNotResumed) {
+  const fs::path out = fs::temp_directory_path() / "zerog_cli_foreign";
+  fs::remove_all(out);
+  fs::create_directories(out);
+  std::ofstream(out / "checkpoint.bin") << std::string(8, '\0') << "{}";
+  const auto r = run("simulate --quiet " + write_case("foreign.toml", kSmallRun).string() + " --out " + out.string());
+  EXPECT_NE(r.status, 0);
+  EXPECT_EQ(r.output.find("terminate"), std::string::npos) << r.output;
 }
 
 }  // namespace
