@@ -131,6 +131,23 @@ std::array<int, kDim> Engine::cell_coordinates(std::int32_t cell) const {
   return c;
 }
 
+template <typename Visit>
+void Engine::for_each_neighbour_cell(std::int32_t cell, Visit&& visit) const {
+  const auto c = cell_coordinates(cell);
+  int stencil = 1;
+  for (int a = 0; a < kDim; ++a) stencil *= 3;
+  for (int k = 0; k < stencil; ++k) {
+    std::array<int, kDim> d{};
+    bool inside = true;
+    for (int a = 0, code = k; a < kDim; ++a, code /= 3) {
+      d[a] = c[a] + code % 3 - 1;
+      if (settings_.walls[a] == WallKind::periodic) d[a] = (d[a] + cells_) % cells_;
+      else if (d[a] < 0 || d[a] >= cells_) inside = false;
+    }
+    if (inside) visit(cell_index(d));
+  }
+}
+
 void Engine::link(std::int32_t i, std::int32_t cell) {
   disks_[i].cell = cell;
   previous_[i] = -1;
@@ -159,19 +176,12 @@ void Engine::place_disks() {
     return cell_index(c);
   };
   auto fits = [&](const Vec& r) {
-    const auto c = cell_coordinates(cell_of(r));
-    for (int k = 0; k < 9; ++k) {
-      std::array<int, kDim> d{c[0] + k % 3 - 1, c[1] + k / 3 - 1};
-      bool inside = true;
-      for (int a = 0; a < kDim; ++a) {
-        if (settings_.walls[a] == WallKind::periodic) d[a] = (d[a] + cells_) % cells_;
-        else if (d[a] < 0 || d[a] >= cells_) inside = false;
-      }
-      if (!inside) continue;
-      for (std::int32_t j = head_[cell_index(d)]; j >= 0; j = next_[j])
-        if (norm2(separation(r, disks_[j].r)) < 1.0 + 1e-9) return false;
-    }
-    return true;
+    bool free = true;
+    for_each_neighbour_cell(cell_of(r), [&](std::int32_t cell) {
+      for (std::int32_t j = head_[cell]; j >= 0 && free; j = next_[j])
+        if (norm2(separation(r, disks_[j].r)) < 1.0 + 1e-9) free = false;
+    });
+    return free;
   };
   // Random sequential insertion; a square lattice with shuffled sites where it jams.
   const auto n = static_cast<std::int32_t>(disks_.size());
@@ -292,19 +302,7 @@ void Engine::plan_pairs(std::int32_t i) {
   Plan& p = plans_[i];
   p.pair_time = kNever;
   p.partner = -1;
-  const auto c = cell_coordinates(disks_[i].cell);
-  int stencil = 1;
-  for (int a = 0; a < kDim; ++a) stencil *= 3;
-  for (int k = 0; k < stencil; ++k) {
-    std::array<int, kDim> d{};
-    bool inside = true;
-    for (int a = 0, code = k; a < kDim; ++a, code /= 3) {
-      d[a] = c[a] + code % 3 - 1;
-      if (settings_.walls[a] == WallKind::periodic) d[a] = (d[a] + cells_) % cells_;
-      else if (d[a] < 0 || d[a] >= cells_) inside = false;
-    }
-    if (inside) scan_cell(i, cell_index(d));
-  }
+  for_each_neighbour_cell(disks_[i].cell, [&](std::int32_t cell) { scan_cell(i, cell); });
 }
 
 void Engine::plan_boundary(std::int32_t i) {
@@ -503,19 +501,11 @@ Vec Engine::momentum() const {
 double Engine::max_overlap() const {
   double worst = 0.0;
   for (std::int32_t i = 0; i < static_cast<std::int32_t>(disks_.size()); ++i) {
-    const auto c = cell_coordinates(disks_[i].cell);
     const Vec ri = position(i);
-    for (int k = 0; k < 9; ++k) {
-      std::array<int, kDim> d{c[0] + k % 3 - 1, c[1] + k / 3 - 1};
-      bool inside = true;
-      for (int a = 0; a < kDim; ++a) {
-        if (settings_.walls[a] == WallKind::periodic) d[a] = (d[a] + cells_) % cells_;
-        else if (d[a] < 0 || d[a] >= cells_) inside = false;
-      }
-      if (!inside) continue;
-      for (std::int32_t j = head_[cell_index(d)]; j >= 0; j = next_[j])
+    for_each_neighbour_cell(disks_[i].cell, [&](std::int32_t cell) {
+      for (std::int32_t j = head_[cell]; j >= 0; j = next_[j])
         if (j > i) worst = std::max(worst, 1.0 - std::sqrt(norm2(separation(ri, position(j)))));
-    }
+    });
   }
   return worst;
 }

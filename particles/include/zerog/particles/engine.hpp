@@ -127,6 +127,9 @@ class Engine {
   void hit_wall(std::int32_t i, int wall);
   void cross_cell(std::int32_t i, int axis, int direction);
   std::int32_t cell_index(const std::array<int, kDim>& c) const;
+  /// Calls visit(cell) for the cell and each neighbour (3^kDim, wrapped or clipped).
+  template <typename Visit>
+  void for_each_neighbour_cell(std::int32_t cell, Visit&& visit) const;
   std::array<int, kDim> cell_coordinates(std::int32_t cell) const;
 
   EngineSettings settings_;
