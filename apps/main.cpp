@@ -6,6 +6,9 @@
 #include "commands.hpp"
 #include "zerog/core/errors.hpp"
 #include "zerog/core/version.hpp"
+#ifdef ZEROG_WITH_CONTINUUM
+#include "zerog/continuum/petsc_environment.hpp"
+#endif
 
 namespace zerog::app {
 
@@ -28,7 +31,11 @@ int main(int argc, char** argv) {
   CLI::App app{"zerog: convection in dilute granular gases (particles and granular Navier-Stokes).\n"
                "Units: length sigma (disk diameter), mass m, temperature T0 (thermal walls), "
                "time tau = sqrt(m sigma^2 / T0)."};
-  app.set_version_flag("--version", std::string("zerog ") + version());
+  std::string version_text = std::string("zerog ") + version();
+#ifdef ZEROG_WITH_CONTINUUM
+  version_text += " (continuum solvers on " + continuum::library_versions() + ")";
+#endif
+  app.set_version_flag("--version", version_text);
   app.require_subcommand(1);
   std::vector<app::Action> actions{app::add_check(app), app::add_coefficients(app),
                                    app::add_simulate(app), app::add_plot(app)};

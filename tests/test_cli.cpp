@@ -141,6 +141,12 @@ TEST(BadInput, CommandLine) {
   }
 }
 
+TEST(Version, NamesTheProgramVersion) {
+  const auto r = run("--version");
+  EXPECT_EQ(r.status, 0);
+  EXPECT_EQ(r.output.rfind("zerog ", 0), 0u) << r.output;
+}
+
 TEST(Coefficients, JsonKeys) {
   const auto r = run("coefficients --alpha 0.9 --json");
   ASSERT_EQ(r.status, 0) << r.output;
