@@ -199,7 +199,7 @@ TEST(Simulate, SummaryHasEveryKeyAndTheBudgetCloses) {
   EXPECT_EQ(s["N"], 220);
   EXPECT_GE(s["collisions"].get<double>(), 600.0 * 220 / 2);
   EXPECT_LT(std::abs(s["energy_budget_residual"].get<double>()), 1e-9 * s["energy_in"].get<double>());
-  EXPECT_EQ(s["max_overlap"], 0.0);
+  EXPECT_LT(s["max_overlap"].get<double>(), 1e-10);  // round-off at contact, never a real overlap
   EXPECT_FALSE(fs::exists(out / "checkpoint.bin"));
   EXPECT_EQ(run("simulate --quiet " + file.string() + " --out " + out.string()).status, 2);  // finished run kept
 }

@@ -144,7 +144,7 @@ TEST_P(HomogeneousCooling, HaffLawCoolingRateWithinOnePercent) {
   const auto coefficients = transport_coefficients(alpha);
   std::vector<double> slopes, a2_measured;
   double slope_theory = 0;
-  for (int replica = 0; replica < 10; ++replica) {
+  for (int replica = 0; replica < 16; ++replica) {
     auto engine = make_engine("[physics]\nL_over_lambda = 12\nalpha = " + std::to_string(alpha) +
                                   "\n[walls]\nx = \"periodic\"\ny = \"periodic\"\n",
                               {{"particles.seed", std::to_string(100 + replica)}});

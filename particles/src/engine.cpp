@@ -14,9 +14,12 @@
 namespace zerog::particles {
 namespace {
 
-/// Default cell side in units of n^(-1/2): balances crossings per free path (fewer with
-/// larger cells) against predictions per crossing (more). Chosen with bench/engine_bench.
-constexpr double kCellDensityFactor = 1.0;
+/// Default cell side: in a dilute gas about n^(-1/2), which balances crossings per free
+/// path (fewer with larger cells) against predictions per crossing (more); in a dense gas
+/// at most a fraction of the mean free path, since every collision re-plans against the
+/// 3^d cells around both disks. Measured with bench/engine_bench: 28-36 sigma is best at
+/// packing fraction 1e-3, 1.33 sigma at 0.1.
+constexpr double kCellDensityFactor = 1.1, kCellFreePathFraction = 0.6;
 /// Collisions of one disk less than this many mean free times apart count as rapid; a
 /// thousand in a row is inelastic collapse.
 constexpr double kCollapseFreeTimes = 1e-9;
@@ -67,7 +70,7 @@ void read_vector(std::istream& in, std::vector<T>& v) {
   in.read(reinterpret_cast<char*>(v.data()), static_cast<std::streamsize>(n * sizeof(T)));
 }
 
-constexpr char kCheckpointMagic[8] = {'Z', 'E', 'R', 'O', 'G', 'E', 'D', '1'};
+constexpr char kCheckpointMagic[8] = {'Z', 'E', 'R', 'O', 'G', 'E', 'D', '2'};
 
 }  // namespace
 
@@ -90,9 +93,12 @@ EngineSettings EngineSettings::from_case(const Case& c) {
 Engine::Engine(const EngineSettings& settings) : settings_(settings), random_(settings.seed) {
   const auto n = static_cast<std::size_t>(settings.N);
   const double density = static_cast<double>(settings.N) / (settings.L * settings.L);
-  const double target = settings.cell_size > 0 ? settings.cell_size
-                                               : std::max(1.0, kCellDensityFactor / std::sqrt(density));
-  cells_ = std::max(1, static_cast<int>(std::floor(settings.L / target)));
+  const double free_path = 1.0 / (2.0 * std::sqrt(std::numbers::pi) * density);
+  const double target = settings.cell_size > 0
+                            ? settings.cell_size
+                            : std::max(1.0, std::min(kCellDensityFactor / std::sqrt(density),
+                                                     kCellFreePathFraction * free_path));
+  cells_ = std::clamp(static_cast<int>(std::floor(settings.L / target)), 1, 32767);
   const bool periodic = std::any_of(settings.walls.begin(), settings.walls.end(),
                                     [](WallKind w) { return w == WallKind::periodic; });
   if (periodic && cells_ < 3) {
@@ -104,7 +110,9 @@ Engine::Engine(const EngineSettings& settings) : settings_(settings), random_(se
   collapse_interval_ = kCollapseFreeTimes / (2.0 * std::sqrt(std::numbers::pi) * density *
                                              std::sqrt(std::max(settings.T_initial, 1e-300)));
   disks_.resize(n);
-  plans_.resize(n);
+  collisions_.assign(n, 0);
+  partner_collisions_.assign(n, 0);
+  boundary_.assign(n, 0);
   history_.resize(n);
   next_.assign(n, -1);
   previous_.assign(n, -1);
@@ -119,25 +127,24 @@ Engine::Engine(const EngineSettings& settings) : settings_(settings), random_(se
   queue_.rebuild(now_);
 }
 
-std::int32_t Engine::cell_index(const std::array<int, kDim>& c) const {
+std::int32_t Engine::cell_index(const CellCoordinates& c) const {
   std::int32_t index = 0;
   for (int a = kDim - 1; a >= 0; --a) index = index * cells_ + c[a];
   return index;
 }
 
-std::array<int, kDim> Engine::cell_coordinates(std::int32_t cell) const {
-  std::array<int, kDim> c{};
-  for (int a = 0; a < kDim; ++a) c[a] = cell % cells_, cell /= cells_;
+Engine::CellCoordinates Engine::coordinates(std::int32_t i) const {
+  CellCoordinates c{};
+  for (int a = 0; a < kDim; ++a) c[a] = disks_[i].cell[a];
   return c;
 }
 
 template <typename Visit>
-void Engine::for_each_neighbour_cell(std::int32_t cell, Visit&& visit) const {
-  const auto c = cell_coordinates(cell);
+void Engine::for_each_neighbour_cell(const CellCoordinates& c, Visit&& visit) const {
   int stencil = 1;
   for (int a = 0; a < kDim; ++a) stencil *= 3;
   for (int k = 0; k < stencil; ++k) {
-    std::array<int, kDim> d{};
+    CellCoordinates d{};
     bool inside = true;
     for (int a = 0, code = k; a < kDim; ++a, code /= 3) {
       d[a] = c[a] + code % 3 - 1;
@@ -148,17 +155,18 @@ void Engine::for_each_neighbour_cell(std::int32_t cell, Visit&& visit) const {
   }
 }
 
-void Engine::link(std::int32_t i, std::int32_t cell) {
-  disks_[i].cell = cell;
+void Engine::link(std::int32_t i, const CellCoordinates& cell) {
+  for (int a = 0; a < kDim; ++a) disks_[i].cell[a] = static_cast<std::int16_t>(cell[a]);
+  const std::int32_t index = cell_index(cell);
   previous_[i] = -1;
-  next_[i] = head_[cell];
-  if (head_[cell] >= 0) previous_[head_[cell]] = i;
-  head_[cell] = i;
+  next_[i] = head_[index];
+  if (head_[index] >= 0) previous_[head_[index]] = i;
+  head_[index] = i;
 }
 
 void Engine::unlink(std::int32_t i) {
   if (previous_[i] >= 0) next_[previous_[i]] = next_[i];
-  else head_[disks_[i].cell] = next_[i];
+  else head_[cell_index(coordinates(i))] = next_[i];
   if (next_[i] >= 0) previous_[next_[i]] = previous_[i];
 }
 
@@ -171,9 +179,9 @@ void Engine::place_disks() {
     span[a] = walled ? L - 1.0 : L;
   }
   auto cell_of = [&](const Vec& r) {
-    std::array<int, kDim> c{};
+    CellCoordinates c{};
     for (int a = 0; a < kDim; ++a) c[a] = std::clamp(static_cast<int>(r[a] / cell_side_), 0, cells_ - 1);
-    return cell_index(c);
+    return c;
   };
   auto fits = [&](const Vec& r) {
     bool free = true;
@@ -276,10 +284,10 @@ Vec Engine::velocity(std::int64_t i) const {
   return v;
 }
 
-double Engine::pair_time(std::int32_t i, std::int32_t j) const {
+double Engine::pair_time(const Vec& ri, const Vec& vi, std::int32_t j) const {
   // Both disks feel the same acceleration, so relative motion is a straight line.
-  const Vec r = separation(position(i), position(j));
-  const Vec v = velocity(j) - velocity(i);
+  const Vec r = separation(ri, position(j));
+  const Vec v = velocity(j) - vi;
   const double b = dot(r, v);
   if (b >= 0.0) return kNever;  // receding (or grazing)
   const double overlap = norm2(r) - 1.0;
@@ -289,48 +297,56 @@ double Engine::pair_time(std::int32_t i, std::int32_t j) const {
   return now_ + overlap / (-b + std::sqrt(disc));  // the stable root
 }
 
-void Engine::scan_cell(std::int32_t i, std::int32_t cell) {
-  Plan& p = plans_[i];
+void Engine::scan_cell(std::int32_t i, const Vec& ri, const Vec& vi, std::int32_t cell) {
+  Disk& d = disks_[i];
   for (std::int32_t j = head_[cell]; j >= 0; j = next_[j]) {
     if (j == i) continue;
-    const double t = pair_time(i, j);
-    if (t < p.pair_time) p.pair_time = t, p.partner = j, p.partner_collisions = disks_[j].collisions;
+    const double t = pair_time(ri, vi, j);
+    if (t < d.pair_time) d.pair_time = t, d.partner = j, partner_collisions_[i] = collisions_[j];
   }
 }
 
 void Engine::plan_pairs(std::int32_t i) {
-  Plan& p = plans_[i];
-  p.pair_time = kNever;
-  p.partner = -1;
-  for_each_neighbour_cell(disks_[i].cell, [&](std::int32_t cell) { scan_cell(i, cell); });
+  Disk& d = disks_[i];
+  d.pair_time = kNever;
+  d.partner = -1;
+  const Vec ri = position(i), vi = velocity(i);
+  for_each_neighbour_cell(coordinates(i), [&](std::int32_t cell) { scan_cell(i, ri, vi, cell); });
 }
 
 void Engine::plan_boundary(std::int32_t i) {
   // Called with disk i brought to now.
-  const Disk& d = disks_[i];
-  Plan& p = plans_[i];
-  p.boundary_time = kNever;
-  const auto c = cell_coordinates(d.cell);
-  const Vec acc = acceleration();
+  Disk& d = disks_[i];
+  double earliest = kNever;
+  std::uint8_t kind = 0;
+  const double acc_y = -settings_.gravity;
   for (int a = 0; a < kDim; ++a) {
+    const int c = d.cell[a];
     const bool walled = settings_.walls[a] != WallKind::periodic;
-    const bool wall_above = walled && c[a] == cells_ - 1, wall_below = walled && c[a] == 0;
-    const double up = time_to_upper(d.r[a], d.v[a], acc[a],
-                                    wall_above ? settings_.L - 0.5 : (c[a] + 1) * cell_side_);
-    const double down = time_to_lower(d.r[a], d.v[a], acc[a], wall_below ? 0.5 : c[a] * cell_side_);
-    if (up < p.boundary_time - now_) {
-      p.boundary_time = now_ + up, p.axis = static_cast<std::int8_t>(a), p.direction = 1;
-      p.wall = static_cast<std::int8_t>(wall_above ? 2 * a + 1 : -1);
+    const bool wall_above = walled && c == cells_ - 1, wall_below = walled && c == 0;
+    const double upper = wall_above ? settings_.L - 0.5 : (c + 1) * cell_side_;
+    const double lower = wall_below ? 0.5 : c * cell_side_;
+    const double v = d.v[a], x = d.r[a];
+    if (a != 1 || acc_y == 0.0) {  // straight flight: only the side it moves toward
+      if (v > 0.0) {
+        const double t = std::max(upper - x, 0.0) / v;
+        if (t < earliest) earliest = t, kind = static_cast<std::uint8_t>(a | kUpward | (wall_above ? kWall : 0));
+      } else if (v < 0.0) {
+        const double t = std::max(x - lower, 0.0) / -v;
+        if (t < earliest) earliest = t, kind = static_cast<std::uint8_t>(a | (wall_below ? kWall : 0));
+      }
+      continue;
     }
-    if (down < p.boundary_time - now_) {
-      p.boundary_time = now_ + down, p.axis = static_cast<std::int8_t>(a), p.direction = -1;
-      p.wall = static_cast<std::int8_t>(wall_below ? 2 * a : -1);
-    }
+    const double up = time_to_upper(x, v, acc_y, upper), down = time_to_lower(x, v, acc_y, lower);
+    if (up < earliest) earliest = up, kind = static_cast<std::uint8_t>(a | kUpward | (wall_above ? kWall : 0));
+    if (down < earliest) earliest = down, kind = static_cast<std::uint8_t>(a | (wall_below ? kWall : 0));
   }
+  d.boundary_time = now_ + earliest;
+  boundary_[i] = kind;
 }
 
 void Engine::schedule(std::int32_t i) {
-  queue_.update(i, std::min(plans_[i].pair_time, plans_[i].boundary_time));
+  queue_.update(i, std::min(disks_[i].pair_time, disks_[i].boundary_time));
 }
 
 void Engine::step() {
@@ -339,20 +355,21 @@ void Engine::step() {
   if (!std::isfinite(now_))
     throw RuntimeFailure("no event left to process: every disk is at rest");
   ++tally_.events;
-  Plan& p = plans_[i];
-  if (p.pair_time <= p.boundary_time) {
-    const std::int32_t j = p.partner;
-    if (disks_[j].collisions != p.partner_collisions) {
+  const Disk& d = disks_[i];
+  if (d.pair_time <= d.boundary_time) {
+    const std::int32_t j = d.partner;
+    if (collisions_[j] != partner_collisions_[i]) {
       ++tally_.stale_events;
       plan_pairs(i);
       schedule(i);
     } else {
       collide(i, j);
     }
-  } else if (p.wall >= 0) {
-    hit_wall(i, p.wall);
   } else {
-    cross_cell(i, p.axis, p.direction);
+    const std::uint8_t kind = boundary_[i];
+    const int axis = kind & kAxisMask, upward = (kind & kUpward) != 0;
+    if (kind & kWall) hit_wall(i, 2 * axis + upward);
+    else cross_cell(i, axis, upward ? 1 : -1);
   }
   if (tally_.events % kResetEvents == 0) synchronise();
 }
@@ -375,8 +392,8 @@ void Engine::collide(std::int32_t i, std::int32_t j) {
   tally_.energy_loss_collisions += 0.25 * (1.0 - e * e) * vn * vn;
   tally_.virial -= distance * kick;
   ++tally_.pair_collisions;
-  ++a.collisions;
-  ++b.collisions;
+  ++collisions_[i];
+  ++collisions_[j];
   for (Bookkeeping* h : {&ha, &hb}) {
     h->rapid_collisions = now_ - h->last_collision < collapse_interval_ ? h->rapid_collisions + 1 : 0;
     h->last_collision = now_;
@@ -423,7 +440,7 @@ void Engine::hit_wall(std::int32_t i, int wall) {
       break;  // never scheduled
   }
   ++tally_.wall_collisions[wall];
-  ++d.collisions;
+  ++collisions_[i];
   plan_pairs(i);
   plan_boundary(i);
   schedule(i);
@@ -432,15 +449,16 @@ void Engine::hit_wall(std::int32_t i, int wall) {
 void Engine::cross_cell(std::int32_t i, int axis, int direction) {
   bring_to_now(i);
   Disk& d = disks_[i];
-  auto c = cell_coordinates(d.cell);
+  auto c = coordinates(i);
   c[axis] += direction;
   d.r[axis] = (direction > 0 ? c[axis] : c[axis] + 1) * cell_side_;  // on the boundary it crossed
   if (c[axis] == cells_) c[axis] = 0, d.r[axis] = 0.0;  // periodic wrap
   if (c[axis] < 0) c[axis] = cells_ - 1, d.r[axis] = settings_.L;
   unlink(i);
-  link(i, cell_index(c));
+  link(i, c);
   ++tally_.cell_crossings;
   // The layer of cells that just became neighbours: one step further along `axis`.
+  const Vec ri = d.r, vi = d.v;
   int layer = 1;
   for (int a = 1; a < kDim; ++a) layer *= 3;
   for (int k = 0; k < layer; ++k) {
@@ -456,7 +474,7 @@ void Engine::cross_cell(std::int32_t i, int axis, int direction) {
       if (settings_.walls[a] == WallKind::periodic) n[a] = (n[a] + cells_) % cells_;
       else if (n[a] < 0 || n[a] >= cells_) inside = false;
     }
-    if (inside) scan_cell(i, cell_index(n));
+    if (inside) scan_cell(i, ri, vi, cell_index(n));
   }
   plan_boundary(i);
   schedule(i);
@@ -466,8 +484,7 @@ void Engine::synchronise() {
   for (std::int32_t i = 0; i < static_cast<std::int32_t>(disks_.size()); ++i) bring_to_now(i);
   const double shift = now_;
   origin_ += shift;
-  for (auto& d : disks_) d.t = 0.0;
-  for (auto& p : plans_) p.pair_time -= shift, p.boundary_time -= shift;
+  for (auto& d : disks_) d.t = 0.0, d.pair_time -= shift, d.boundary_time -= shift;
   for (auto& h : history_) h.last_collision -= shift;
   queue_.shift(shift);
   now_ = 0.0;
@@ -502,7 +519,7 @@ double Engine::max_overlap() const {
   double worst = 0.0;
   for (std::int32_t i = 0; i < static_cast<std::int32_t>(disks_.size()); ++i) {
     const Vec ri = position(i);
-    for_each_neighbour_cell(disks_[i].cell, [&](std::int32_t cell) {
+    for_each_neighbour_cell(coordinates(i), [&](std::int32_t cell) {
       for (std::int32_t j = head_[cell]; j >= 0; j = next_[j])
         if (j > i) worst = std::max(worst, 1.0 - std::sqrt(norm2(separation(ri, position(j)))));
     });
@@ -520,7 +537,9 @@ void Engine::save(std::ostream& out) const {
   write_raw(out, random_.state);
   write_raw(out, tally_);
   write_vector(out, disks_);
-  write_vector(out, plans_);
+  write_vector(out, collisions_);
+  write_vector(out, partner_collisions_);
+  write_vector(out, boundary_);
   write_vector(out, history_);
   write_vector(out, head_);
   write_vector(out, next_);
@@ -544,7 +563,9 @@ void Engine::load(std::istream& in) {
   read_raw(in, random_.state);
   read_raw(in, tally_);
   read_vector(in, disks_);
-  read_vector(in, plans_);
+  read_vector(in, collisions_);
+  read_vector(in, partner_collisions_);
+  read_vector(in, boundary_);
   read_vector(in, history_);
   read_vector(in, head_);
   read_vector(in, next_);

@@ -93,19 +93,18 @@ class Engine {
   static constexpr std::uint64_t kResetEvents = std::uint64_t{1} << 22;
 
  private:
-  struct Disk {  // delayed state: r and v hold at local time t
-    Vec r, v;
+  // What an event or a neighbour's prediction reads, in one cache line: a dilute gas is
+  // bound by memory access to disks scattered over the box, not by arithmetic.
+  struct alignas(64) Disk {
+    Vec r, v;  // delayed state: r and v hold at local time t
     double t = 0;
-    std::int32_t cell = 0;
-    std::uint32_t collisions = 0;
-  };
-  struct Plan {  // the disk's candidate events
-    double pair_time = kNever;
+    double pair_time = kNever;      // best pair event ...
+    double boundary_time = kNever;  // ... and next cell crossing or wall hit
     std::int32_t partner = -1;
-    std::uint32_t partner_collisions = 0;
-    double boundary_time = kNever;
-    std::int8_t axis = 0, direction = 0, wall = -1;  // wall >= 0: a wall hit, else a crossing
+    std::array<std::int16_t, kDim> cell{};  // cell coordinates (at most 32767 cells a side)
   };
+  // Boundary event of a disk, packed: axis in the low bits, then direction and wall flags.
+  static constexpr std::uint8_t kUpward = 1 << 4, kWall = 1 << 5, kAxisMask = 0x0f;
   struct Bookkeeping {  // per-disk history for the TC model and collapse detection
     double last_collision = -kNever;
     std::uint32_t rapid_collisions = 0;
@@ -113,24 +112,25 @@ class Engine {
 
   void place_disks();
   void build_cells();
-  void link(std::int32_t i, std::int32_t cell);
+  using CellCoordinates = std::array<int, kDim>;
+  void link(std::int32_t i, const CellCoordinates& cell);
   void unlink(std::int32_t i);
   void bring_to_now(std::int32_t i);
   Vec acceleration() const;
   Vec separation(const Vec& from, const Vec& to) const;  // minimum image
-  double pair_time(std::int32_t i, std::int32_t j) const;
-  void scan_cell(std::int32_t i, std::int32_t cell);
+  double pair_time(const Vec& ri, const Vec& vi, std::int32_t j) const;
+  void scan_cell(std::int32_t i, const Vec& ri, const Vec& vi, std::int32_t cell);
   void plan_pairs(std::int32_t i);
   void plan_boundary(std::int32_t i);
   void schedule(std::int32_t i);
   void collide(std::int32_t i, std::int32_t j);
   void hit_wall(std::int32_t i, int wall);
   void cross_cell(std::int32_t i, int axis, int direction);
-  std::int32_t cell_index(const std::array<int, kDim>& c) const;
-  /// Calls visit(cell) for the cell and each neighbour (3^kDim, wrapped or clipped).
+  std::int32_t cell_index(const CellCoordinates& c) const;
+  CellCoordinates coordinates(std::int32_t i) const;
+  /// Calls visit(cell index) for the cell and each neighbour (3^kDim, wrapped or clipped).
   template <typename Visit>
-  void for_each_neighbour_cell(std::int32_t cell, Visit&& visit) const;
-  std::array<int, kDim> cell_coordinates(std::int32_t cell) const;
+  void for_each_neighbour_cell(const CellCoordinates& cell, Visit&& visit) const;
 
   EngineSettings settings_;
   int cells_ = 1;
@@ -138,7 +138,9 @@ class Engine {
   double now_ = 0, origin_ = 0;
   double collapse_interval_ = 0;
   std::vector<Disk> disks_;
-  std::vector<Plan> plans_;
+  std::vector<std::uint32_t> collisions_;          // velocity changes of each disk
+  std::vector<std::uint32_t> partner_collisions_;  // the partner's count when predicted
+  std::vector<std::uint8_t> boundary_;             // packed boundary event
   std::vector<Bookkeeping> history_;
   std::vector<std::int32_t> head_, next_, previous_;
   mutable EventQueue queue_;  // finding the top moves the calendar, not the state

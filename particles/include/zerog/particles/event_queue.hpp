@@ -24,11 +24,11 @@ class EventQueue {
 
   /// n entries, all at time +infinity.
   void reset(std::int32_t n) {
-    time_.assign(static_cast<std::size_t>(n), std::numeric_limits<double>::infinity());
+    node_.assign(static_cast<std::size_t>(n), Node{});
     rebuild(0.0);
   }
-  std::int32_t size() const { return static_cast<std::int32_t>(time_.size()); }
-  double time(std::int32_t id) const { return time_[id]; }
+  std::int32_t size() const { return static_cast<std::int32_t>(node_.size()); }
+  double time(std::int32_t id) const { return node_[id].time; }
 
   std::int32_t top() {
     settle();
@@ -36,39 +36,38 @@ class EventQueue {
   }
   double top_time() {
     settle();
-    return heap_.empty() ? std::numeric_limits<double>::infinity() : time_[heap_[0]];
+    return heap_.empty() ? std::numeric_limits<double>::infinity() : node_[heap_[0]].time;
   }
 
   /// Sets the key of `id`.
   void update(std::int32_t id, double t) {
     remove(id);
-    time_[id] = t;
+    node_[id].time = t;
     insert(id);
   }
 
   /// Subtracts `origin` from every key (the time-origin reset keeps long runs precise) and
   /// re-fits the calendar to the keys.
   void shift(double origin) {
-    for (auto& t : time_) t -= origin;
+    for (auto& node : node_) node.time -= origin;
     rebuild(0.0);
   }
 
   /// Re-fits the bucket width to the keys; `now` is a lower bound of every key.
   void rebuild(double now) {
-    const auto n = static_cast<std::int32_t>(time_.size());
+    const auto n = static_cast<std::int32_t>(node_.size());
     double sum = 0;
     std::int64_t finite = 0;
-    for (double t : time_)
-      if (std::isfinite(t)) sum += t - now, ++finite;
+    for (const auto& node : node_)
+      if (std::isfinite(node.time)) sum += node.time - now, ++finite;
     buckets_ = 16;
     while (buckets_ < n) buckets_ *= 2;
     const double mean = finite > 0 ? sum / static_cast<double>(finite) : 1.0;
     width_ = mean > 0 ? 2.0 * mean / std::max<std::int32_t>(n, 1) : 1.0;
+    inverse_width_ = 1.0 / width_;
     current_ = bucket_of(now);
     head_.assign(static_cast<std::size_t>(buckets_) + 1, -1);
-    next_.assign(static_cast<std::size_t>(n), -1);
-    previous_.assign(static_cast<std::size_t>(n), -1);
-    slot_.assign(static_cast<std::size_t>(n), kNowhere);
+    for (auto& node : node_) node.next = node.previous = -1, node.slot = kNowhere;
     heap_.clear();
     in_buckets_ = in_overflow_ = 0;
     for (std::int32_t i = 0; i < n; ++i) insert(i);
@@ -76,43 +75,43 @@ class EventQueue {
 
  private:
   static constexpr std::int32_t kNowhere = -1;
-  // slot_[id]: >= 0 a bucket list (buckets_ is the overflow list); < -1 the heap, at
+  // node_[id].slot: >= 0 a bucket list (buckets_ is the overflow list); < -1 the heap, at
   // position -(slot + 2).
   static std::int32_t heap_slot(std::int32_t position) { return -(position + 2); }
 
   std::int64_t bucket_of(double t) const {
-    const double b = std::floor(t / width_);
+    const double b = std::floor(t * inverse_width_);
     return b < 9e18 ? static_cast<std::int64_t>(b) : std::numeric_limits<std::int64_t>::max();
   }
   bool before(std::int32_t a, std::int32_t b) const {
-    return time_[a] < time_[b] || (time_[a] == time_[b] && a < b);
+    return node_[a].time < node_[b].time || (node_[a].time == node_[b].time && a < b);
   }
 
   void insert(std::int32_t id) {
-    const std::int64_t b = bucket_of(time_[id]);
+    const std::int64_t b = bucket_of(node_[id].time);
     if (b <= current_) return heap_push(id);
     const auto list = b < current_ + buckets_ ? static_cast<std::int32_t>(b % buckets_) : buckets_;
     link(id, list);
   }
   void remove(std::int32_t id) {
-    const std::int32_t s = slot_[id];
+    const std::int32_t s = node_[id].slot;
     if (s >= 0) unlink(id);
     else if (s < -1) heap_erase(-(s + 2));
   }
   void link(std::int32_t id, std::int32_t list) {
-    slot_[id] = list;
-    previous_[id] = -1;
-    next_[id] = head_[list];
-    if (head_[list] >= 0) previous_[head_[list]] = id;
+    node_[id].slot = list;
+    node_[id].previous = -1;
+    node_[id].next = head_[list];
+    if (head_[list] >= 0) node_[head_[list]].previous = id;
     head_[list] = id;
     ++(list == buckets_ ? in_overflow_ : in_buckets_);
   }
   void unlink(std::int32_t id) {
-    if (previous_[id] >= 0) next_[previous_[id]] = next_[id];
-    else head_[slot_[id]] = next_[id];
-    if (next_[id] >= 0) previous_[next_[id]] = previous_[id];
-    --(slot_[id] == buckets_ ? in_overflow_ : in_buckets_);
-    slot_[id] = kNowhere;
+    if (node_[id].previous >= 0) node_[node_[id].previous].next = node_[id].next;
+    else head_[node_[id].slot] = node_[id].next;
+    if (node_[id].next >= 0) node_[node_[id].next].previous = node_[id].previous;
+    --(node_[id].slot == buckets_ ? in_overflow_ : in_buckets_);
+    node_[id].slot = kNowhere;
   }
 
   /// Moves the calendar forward until the current bucket holds the minimum.
@@ -127,8 +126,8 @@ class EventQueue {
       if (current_ % buckets_ == 0) sort_overflow();
       const auto list = static_cast<std::int32_t>(current_ % buckets_);
       for (std::int32_t id = head_[list]; id >= 0;) {
-        const std::int32_t following = next_[id];
-        if (bucket_of(time_[id]) <= current_) unlink(id), heap_push(id);
+        const std::int32_t following = node_[id].next;
+        if (bucket_of(node_[id].time) <= current_) unlink(id), heap_push(id);
         id = following;
       }
     }
@@ -136,18 +135,18 @@ class EventQueue {
   /// At the start of a turn, overflow keys within the new horizon go to their buckets.
   void sort_overflow() {
     for (std::int32_t id = head_[buckets_]; id >= 0;) {
-      const std::int32_t following = next_[id];
-      if (bucket_of(time_[id]) < current_ + buckets_) unlink(id), insert(id);
+      const std::int32_t following = node_[id].next;
+      if (bucket_of(node_[id].time) < current_ + buckets_) unlink(id), insert(id);
       id = following;
     }
   }
   /// Every remaining key is far ahead: restart the calendar at the earliest of them.
   void jump_to_overflow_minimum() {
     double earliest = std::numeric_limits<double>::infinity();
-    for (std::int32_t id = head_[buckets_]; id >= 0; id = next_[id]) earliest = std::min(earliest, time_[id]);
+    for (std::int32_t id = head_[buckets_]; id >= 0; id = node_[id].next) earliest = std::min(earliest, node_[id].time);
     if (!std::isfinite(earliest)) {  // nothing will ever happen: all keys are infinite
       for (std::int32_t id = head_[buckets_]; id >= 0;) {
-        const std::int32_t following = next_[id];
+        const std::int32_t following = node_[id].next;
         unlink(id), heap_push(id);
         id = following;
       }
@@ -156,7 +155,7 @@ class EventQueue {
     rebuild(earliest);
   }
 
-  void heap_place(std::int32_t k, std::int32_t id) { heap_[k] = id, slot_[id] = heap_slot(k); }
+  void heap_place(std::int32_t k, std::int32_t id) { heap_[k] = id, node_[id].slot = heap_slot(k); }
   void heap_push(std::int32_t id) {
     heap_.push_back(id);
     heap_up(static_cast<std::int32_t>(heap_.size()) - 1);
@@ -164,11 +163,11 @@ class EventQueue {
   void heap_erase(std::int32_t k) {
     const std::int32_t id = heap_[k], last = heap_.back();
     heap_.pop_back();
-    slot_[id] = kNowhere;
+    node_[id].slot = kNowhere;
     if (id == last) return;
     heap_place(k, last);
     heap_up(k);
-    heap_down(slot_[last] < -1 ? -(slot_[last] + 2) : k);
+    heap_down(node_[last].slot < -1 ? -(node_[last].slot + 2) : k);
   }
   void heap_up(std::int32_t k) {
     const std::int32_t id = heap_[k];
@@ -193,11 +192,15 @@ class EventQueue {
     heap_place(k, id);
   }
 
-  std::vector<double> time_;
-  std::vector<std::int32_t> head_, next_, previous_, slot_, heap_;
+  struct Node {  // everything the calendar reads of one entry, together
+    double time = std::numeric_limits<double>::infinity();
+    std::int32_t next = -1, previous = -1, slot = kNowhere;
+  };
+  std::vector<Node> node_;
+  std::vector<std::int32_t> head_, heap_;
   std::int32_t buckets_ = 16, in_buckets_ = 0, in_overflow_ = 0;
   std::int64_t current_ = 0;
-  double width_ = 1.0;
+  double width_ = 1.0, inverse_width_ = 1.0;
 };
 
 }  // namespace zerog::particles
