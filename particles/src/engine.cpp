@@ -107,6 +107,7 @@ Engine::Engine(const EngineSettings& settings) : settings_(settings), random_(se
     cells_ = 3;
   }
   cell_side_ = settings.L / cells_;
+  any_periodic_ = periodic;
   collapse_interval_ = kCollapseFreeTimes / (2.0 * std::sqrt(std::numbers::pi) * density *
                                              std::sqrt(std::max(settings.T_initial, 1e-300)));
   disks_.resize(n);
@@ -285,14 +286,19 @@ Vec Engine::velocity(std::int64_t i) const {
 }
 
 double Engine::pair_time(const Vec& ri, const Vec& vi, std::int32_t j) const {
-  // Both disks feel the same acceleration, so relative motion is a straight line.
-  const Vec r = separation(ri, position(j));
-  const Vec v = velocity(j) - vi;
+  // The hottest function: j's record is read once and nothing is called. Both disks feel
+  // the same acceleration, so their relative motion is a straight line.
+  const Disk& d = disks_[j];
+  const double dt = now_ - d.t;
+  Vec r, v;
+  for (int a = 0; a < kDim; ++a) r[a] = d.r[a] + d.v[a] * dt - ri[a], v[a] = d.v[a] - vi[a];
+  if (settings_.gravity != 0.0) r[1] -= 0.5 * settings_.gravity * dt * dt, v[1] -= settings_.gravity * dt;
+  if (any_periodic_) r = separation(Vec{}, r);
   const double b = dot(r, v);
   if (b >= 0.0) return kNever;  // receding (or grazing)
   const double overlap = norm2(r) - 1.0;
   if (overlap <= 0.0) return now_;  // touching or overlapping by round-off while approaching
-  const double v2 = norm2(v), disc = b * b - v2 * overlap;
+  const double disc = b * b - norm2(v) * overlap;
   if (disc < 0.0) return kNever;
   return now_ + overlap / (-b + std::sqrt(disc));  // the stable root
 }
@@ -457,24 +463,34 @@ void Engine::cross_cell(std::int32_t i, int axis, int direction) {
   unlink(i);
   link(i, c);
   ++tally_.cell_crossings;
-  // The layer of cells that just became neighbours: one step further along `axis`.
-  const Vec ri = d.r, vi = d.v;
-  int layer = 1;
-  for (int a = 1; a < kDim; ++a) layer *= 3;
-  for (int k = 0; k < layer; ++k) {
-    std::array<int, kDim> n{};
-    bool inside = true;
-    for (int a = 0, code = k; a < kDim; ++a) {
+  // The layer of cells that just became neighbours: one step further along `axis`, and
+  // the three neighbouring rows (wrapped or clipped) along every other axis.
+  int along = c[axis] + direction;
+  if (settings_.walls[axis] == WallKind::periodic) along = (along + cells_) % cells_;
+  else if (along < 0 || along >= cells_) along = -1;  // a wall: nothing beyond
+  if (along >= 0) {
+    std::array<std::array<int, 3>, kDim> rows{};
+    std::array<int, kDim> count{};
+    for (int a = 0; a < kDim; ++a) {
       if (a == axis) {
-        n[a] = c[a] + direction;
-      } else {
-        n[a] = c[a] + code % 3 - 1;
-        code /= 3;
+        rows[a][0] = along, count[a] = 1;
+        continue;
       }
-      if (settings_.walls[a] == WallKind::periodic) n[a] = (n[a] + cells_) % cells_;
-      else if (n[a] < 0 || n[a] >= cells_) inside = false;
+      for (int o = -1; o <= 1; ++o) {
+        int x = c[a] + o;
+        if (settings_.walls[a] == WallKind::periodic) x = (x + cells_) % cells_;
+        else if (x < 0 || x >= cells_) continue;
+        rows[a][count[a]++] = x;
+      }
     }
-    if (inside) scan_cell(i, ri, vi, cell_index(n));
+    const Vec ri = d.r, vi = d.v;
+    int total = 1;
+    for (int a = 0; a < kDim; ++a) total *= count[a];
+    for (int k = 0; k < total; ++k) {
+      CellCoordinates n{};
+      for (int a = 0, code = k; a < kDim; ++a) n[a] = rows[a][code % count[a]], code /= count[a];
+      scan_cell(i, ri, vi, cell_index(n));
+    }
   }
   plan_boundary(i);
   schedule(i);

@@ -135,6 +135,7 @@ class Engine {
   EngineSettings settings_;
   int cells_ = 1;
   double cell_side_ = 1;
+  bool any_periodic_ = false;
   double now_ = 0, origin_ = 0;
   double collapse_interval_ = 0;
   std::vector<Disk> disks_;

@@ -60,7 +60,7 @@ class EventQueue {
     std::int64_t finite = 0;
     for (const auto& node : node_)
       if (std::isfinite(node.time)) sum += node.time - now, ++finite;
-    buckets_ = 16;
+    buckets_ = 16;  // a power of two: bucket numbers map to lists by a mask
     while (buckets_ < n) buckets_ *= 2;
     const double mean = finite > 0 ? sum / static_cast<double>(finite) : 1.0;
     width_ = mean > 0 ? 2.0 * mean / std::max<std::int32_t>(n, 1) : 1.0;
@@ -90,7 +90,7 @@ class EventQueue {
   void insert(std::int32_t id) {
     const std::int64_t b = bucket_of(node_[id].time);
     if (b <= current_) return heap_push(id);
-    const auto list = b < current_ + buckets_ ? static_cast<std::int32_t>(b % buckets_) : buckets_;
+    const auto list = b < current_ + buckets_ ? static_cast<std::int32_t>(b & (buckets_ - 1)) : buckets_;
     link(id, list);
   }
   void remove(std::int32_t id) {
@@ -123,8 +123,8 @@ class EventQueue {
         continue;
       }
       ++current_;
-      if (current_ % buckets_ == 0) sort_overflow();
-      const auto list = static_cast<std::int32_t>(current_ % buckets_);
+      if ((current_ & (buckets_ - 1)) == 0) sort_overflow();
+      const auto list = static_cast<std::int32_t>(current_ & (buckets_ - 1));
       for (std::int32_t id = head_[list]; id >= 0;) {
         const std::int32_t following = node_[id].next;
         if (bucket_of(node_[id].time) <= current_) unlink(id), heap_push(id);
