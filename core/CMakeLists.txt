@@ -3,6 +3,7 @@ add_library(zerog_core
   src/case.cpp
   src/coefficients.cpp
   src/field_file.cpp
+  src/flow_diagnostics.cpp
   src/output.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/version.cpp)
 target_include_directories(zerog_core PUBLIC include)

@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
-# The main job: set up, build, run the demo and draw its figure.
+# The main job: set up, build, simulate the demo case (convection in the small box of the
+# reference work, about two minutes on one core) and draw its figures.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/build.sh
-out=out/demo-coefficients
-build/apps/zerog coefficients --range 0.02:1:99 --out "$out" --overwrite > /dev/null
+out=out/demo
+build/apps/zerog simulate cases/demo.toml --out "$out" --overwrite
 build/apps/zerog plot "$out"
-echo "demo: figure in $out/plots/coefficients.png"
+echo "demo: figure in $out/plots/temperature.png (and vorticity.png, density.png, profiles.png)"

@@ -3,6 +3,8 @@
 
 Looks at what the folder holds and draws what fits into DIR/plots/*.png:
   coefficients.json  ->  coefficients.png (reduced transport coefficients against alpha)
+  fields.h5          ->  temperature.png (T with streamlines of the mass flux, cells and
+                         flow centres), vorticity.png, density.png, profiles.png
 """
 import json
 import os
@@ -56,6 +58,90 @@ def plot_coefficients(folder):
     save(fig, folder, "coefficients.png")
 
 
+def load_fields(path):
+    import h5py
+    import numpy as np
+
+    with h5py.File(path, "r") as f:
+        grid = {k: np.array(f["grid"][k]) for k in f["grid"]}
+        fields = {k: np.array(f["fields"][k]) for k in f["fields"]}
+        units = {k: f["fields"][k].attrs.get("unit", b"") for k in f["fields"]}
+        units = {k: u.decode() if isinstance(u, bytes) else str(u) for k, u in units.items()}
+        params = json.loads(f.attrs["parameters"])
+    return grid, fields, units, params
+
+
+def title_of(params, summary):
+    p = params["physics"]
+    text = (f"N = {p['N']}, L = {p['L_over_lambda']:.3g} $\\lambda$, "
+            f"$\\alpha$ = {p['alpha']:g}, $\\alpha_w$ = {p['alpha_w']:g}")
+    if summary and "u_max" in summary:
+        text += (f"\n$u_{{max}}$ = {summary['u_max']:.3g} $\\pm$ {summary['u_max_err']:.2g}, "
+                 f"{summary['n_cells']} cells, {summary['n_flow_centers']} flow centres")
+    return text
+
+
+def plot_fields(folder):
+    import numpy as np
+
+    grid, f, units, params = load_fields(os.path.join(folder, "fields.h5"))
+    summary_path = os.path.join(folder, "summary.json")
+    summary = json.load(open(summary_path)) if os.path.exists(summary_path) else {}
+    x, y = grid["x_lambda"], grid["y_lambda"]
+    xe, ye = grid["x_edges_lambda"], grid["y_edges_lambda"]
+    title = title_of(params, summary)
+
+    def field_map(name, label, filename, cmap, symmetric=False, extra=None):
+        fig, ax = plt.subplots(figsize=(6.4, 5.6))
+        data = f[name]
+        kwargs = {}
+        if symmetric:
+            vmax = np.nanmax(np.abs(data)) or 1.0
+            kwargs = {"vmin": -vmax, "vmax": vmax}
+        mesh = ax.pcolormesh(xe, ye, data, cmap=cmap, shading="flat", **kwargs)
+        fig.colorbar(mesh, ax=ax, label=f"{label} [{units[name]}]")
+        if extra:
+            extra(ax)
+        ax.set_xlabel(r"$x/\lambda$")
+        ax.set_ylabel(r"$y/\lambda$")
+        ax.set_aspect("equal")
+        ax.set_xlim(xe[0], xe[-1])
+        ax.set_ylim(ye[0], ye[-1])
+        ax.set_title(title, fontsize=9)
+        save(fig, folder, filename)
+
+    def flow(ax):
+        jx, jy = f["j_x"], f["j_y"]
+        speed = np.hypot(jx, jy)
+        if len(x) > 1 and len(y) > 1 and np.nanmax(speed) > 0:
+            width = 0.4 + 2.6 * speed / np.nanmax(speed)
+            ax.streamplot(x, y, jx, jy, color="k", linewidth=width, density=1.2, arrowsize=0.7)
+        for cell in summary.get("cells", []):
+            ax.plot(cell["x"], cell["y"], marker="o" if cell["sign"] > 0 else "s", color="w",
+                    markeredgecolor="k", markersize=7)
+        for centre in summary.get("flow_centers", []):
+            ax.plot(centre["x"], centre["y"], marker="X", color="red", markeredgecolor="k", markersize=10)
+
+    field_map("T", "temperature T", "temperature.png", "inferno", extra=flow)
+    field_map("vorticity", r"vorticity $\omega$", "vorticity.png", "RdBu_r", symmetric=True)
+    field_map("n", "number density n", "density.png", "viridis")
+
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
+    for ax, name in zip(axes, ["T", "n"]):
+        value, error = f[name], f[name + "_err"]
+        # Arrays are [ny][nx]: a profile along y averages over x (axis 1), and the reverse.
+        for mean_axis, coord, label in [(1, y, "along y (mean over x)"), (0, x, "along x (mean over y)")]:
+            count = value.shape[mean_axis]
+            mean = np.nanmean(value, axis=mean_axis)
+            err = np.sqrt(np.nansum(error ** 2, axis=mean_axis)) / count
+            ax.errorbar(coord, mean, yerr=err, marker=".", capsize=2, label=label)
+        ax.set_xlabel(r"position / $\lambda$")
+        ax.set_ylabel(f"{name} [{units[name]}]")
+        ax.legend()
+    fig.suptitle(title, fontsize=9)
+    save(fig, folder, "profiles.png")
+
+
 def main():
     if len(sys.argv) != 2:
         print("usage: zerog_plot.py DIR", file=sys.stderr)
@@ -65,8 +151,11 @@ def main():
     if os.path.exists(os.path.join(folder, "coefficients.json")):
         plot_coefficients(folder)
         drawn += 1
+    if os.path.exists(os.path.join(folder, "fields.h5")):
+        plot_fields(folder)
+        drawn += 1
     if drawn == 0:
-        print(f"zerog plot: error: {folder}: nothing to plot (no coefficients.json)",
+        print(f"zerog plot: error: {folder}: nothing to plot (no coefficients.json, fields.h5)",
               file=sys.stderr)
         return 2
     return 0

@@ -22,3 +22,8 @@ gtest_discover_tests(test_particles PROPERTIES LABELS integration)
 add_executable(test_particles_physics test_particles_physics.cpp)
 target_link_libraries(test_particles_physics PRIVATE zerog_particles GTest::gtest_main)
 gtest_discover_tests(test_particles_physics PROPERTIES LABELS integration)
+
+# Hydrodynamic fields and convection diagnostics (seconds).
+add_executable(test_fields test_fields.cpp)
+target_link_libraries(test_fields PRIVATE zerog_particles GTest::gtest_main)
+gtest_discover_tests(test_fields PROPERTIES LABELS integration)

@@ -236,6 +236,33 @@ TEST(Simulate, KilledRunResumesToTheSameResult) {
   EXPECT_TRUE(b["resumed"].get<bool>());
 }
 
+TEST(Simulate, NoiseOnlyRunReportsNoCellsAndPlots) {
+  // alpha = alpha_w = 1: equilibrium; whatever flow is measured is noise.
+  const fs::path out = fs::temp_directory_path() / "zerog_cli_noise";
+  fs::remove_all(out);
+  const auto file = write_case("noise.toml", "[physics]\nL_over_lambda = 1.875\nalpha = 1\nalpha_w = 1\n"
+                                             "[particles]\nwarmup = 200\nsample = 8000\ngrid = [8, 8]\n");
+  auto r = run("simulate --quiet " + file.string() + " --out " + out.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto s = read_summary(out);
+  EXPECT_EQ(s["n_cells"], 0) << s["cells"];
+  EXPECT_EQ(s["n_flow_centers"], 0);
+  EXPECT_TRUE(s["steady_state"].get<bool>());
+  EXPECT_TRUE(s["error_bars_reliable"].get<bool>());
+  EXPECT_LT(s["sampling_fraction"].get<double>(), 0.10);
+  for (const char* key : {"u_max", "u_max_err", "mean_abs_vorticity", "mean_abs_vorticity_err", "cells",
+                          "flow_centers", "T_min", "T_max", "correlation_time"})
+    EXPECT_TRUE(s.contains(key)) << key;
+  EXPECT_NEAR(s["T_min"].get<double>(), 1.0, 0.05);
+  EXPECT_NEAR(s["T_max"].get<double>(), 1.0, 0.05);
+  ASSERT_TRUE(fs::exists(out / "fields.h5"));
+  ASSERT_TRUE(fs::exists(out / "fields.xmf"));
+  r = run("plot " + out.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  for (const char* png : {"temperature.png", "vorticity.png", "density.png", "profiles.png"})
+    EXPECT_TRUE(fs::exists(out / "plots" / png)) << png;
+}
+
 TEST(Simulate, CheckpointOfAnotherCaseIsNotResumed) {
   const fs::path out = fs::temp_directory_path() / "zerog_cli_foreign";
   fs::remove_all(out);

@@ -24,7 +24,7 @@ const std::vector<std::pair<std::string_view, Keys>>& schema() {
       {"walls", {"x", "y"}},
       {"particles",
        {"seed", "warmup", "sample", "warmup_time", "sample_time", "grid",
-        "checkpoint_interval", "tc_time", "cell_size"}},
+        "checkpoint_interval", "tc_time", "cell_size", "sample_interval"}},
       {"continuum", {"grid", "sonine"}},
   };
   return sections;
@@ -342,6 +342,8 @@ Case parse_case(std::string_view text, std::string source, const std::vector<Ove
                                      "0 (automatic) or a side in sigma >= 1");
   if (pa.cell_size != 0.0 && pa.cell_size < 1.0)
     particles.fail("cell_size", "accepted 0 (automatic) or a side in sigma >= 1");
+  pa.sample_interval = particles.number_in("sample_interval", 0, 0, false, 1e300, false,
+                                           "0 (half a mean free time) or a time in tau > 0");
 
   c.continuum.grid = continuum.grid("grid", c.continuum.grid);
   if (auto sonine = continuum.string("sonine")) {
@@ -360,7 +362,7 @@ Case parse_case(std::string_view text, std::string source, const std::vector<Ove
        {{"seed", pa.seed}, {"warmup", run_length_json(pa.warmup)},
         {"sample", run_length_json(pa.sample)}, {"grid", pa.grid},
         {"checkpoint_interval", pa.checkpoint_interval}, {"tc_time", pa.tc_time},
-        {"cell_size", pa.cell_size}}},
+        {"cell_size", pa.cell_size}, {"sample_interval", pa.sample_interval}}},
       {"continuum", {{"grid", c.continuum.grid}, {"sonine", c.continuum.sonine}}},
   };
   return c;

@@ -285,6 +285,21 @@ Vec Engine::velocity(std::int64_t i) const {
   return v;
 }
 
+Vec Engine::position_at(std::int64_t i, double t) const {
+  const Disk& d = disks_[static_cast<std::size_t>(i)];
+  const double dt = t - origin_ - d.t;
+  Vec r = d.r + d.v * dt;
+  if (settings_.gravity != 0.0) r[1] -= 0.5 * settings_.gravity * dt * dt;
+  return r;
+}
+
+Vec Engine::velocity_at(std::int64_t i, double t) const {
+  const Disk& d = disks_[static_cast<std::size_t>(i)];
+  Vec v = d.v;
+  if (settings_.gravity != 0.0) v[1] -= settings_.gravity * (t - origin_ - d.t);
+  return v;
+}
+
 double Engine::pair_time(const Vec& ri, const Vec& vi, std::int32_t j) const {
   // The hottest function: j's record is read once and nothing is called. Both disks feel
   // the same acceleration, so their relative motion is a straight line.

@@ -5,6 +5,7 @@
 #include <csignal>
 #include <cstring>
 #include <fstream>
+#include <numbers>
 #include <sstream>
 
 #include <fmt/format.h>
@@ -12,7 +13,9 @@
 #include "zerog/core/errors.hpp"
 #include "zerog/core/output.hpp"
 #include "zerog/core/version.hpp"
+#include "zerog/core/field_file.hpp"
 #include "zerog/particles/engine.hpp"
+#include "zerog/particles/fields.hpp"
 
 namespace zerog::particles {
 namespace fs = std::filesystem;
@@ -48,6 +51,8 @@ struct Progress {
   double phase_start_time = 0;
   double loop_seconds = 0;  // wall-clock seconds spent in the event loop, over all resumes
   double kinetic_energy_start = 0, potential_energy_start = 0;
+  double next_snapshot = 0;     // absolute time of the next field snapshot
+  double sampling_seconds = 0;  // wall-clock seconds spent taking snapshots
 };
 
 const char* phase_name(int phase) { return phase == 0 ? "warmup" : "sample"; }
@@ -67,8 +72,8 @@ std::string state_checksum(const Engine& e) {
   return fmt::format("{:016x}", h);
 }
 
-void write_checkpoint(const fs::path& file, const Engine& engine, const Progress& progress,
-                      const nlohmann::json& parameters) {
+void write_checkpoint(const fs::path& file, const Engine& engine, const FieldSampler& sampler,
+                      const Progress& progress, const nlohmann::json& parameters) {
   write_atomically(file, [&](const fs::path& temporary) {
     std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
     const std::string header = parameters.dump();
@@ -77,6 +82,7 @@ void write_checkpoint(const fs::path& file, const Engine& engine, const Progress
     out.write(header.data(), static_cast<std::streamsize>(size));
     out.write(reinterpret_cast<const char*>(&progress), sizeof progress);
     engine.save(out);
+    sampler.save(out);
     out.flush();
     if (!out) throw RuntimeFailure(fmt::format("{}: cannot write the checkpoint", file.string()));
   });
@@ -109,6 +115,13 @@ nlohmann::json run_simulation(const Case& c, const RunOptions& options) {
   const fs::path checkpoint = options.out / "checkpoint.bin";
   prepare_output_folder(options.out, options.overwrite);
   Engine engine(EngineSettings::from_case(c));
+  const FieldGrid grid{c.particles.grid[0], c.particles.grid[1], c.derived.L_sigma, c.derived.L_sigma,
+                       c.derived.lambda_sigma};
+  FieldSampler sampler(grid);
+  // Half a mean free time at T_wall: lambda / <|v|>, <|v|> = sqrt(pi T / 2) in 2D.
+  const double interval = c.particles.sample_interval > 0
+                              ? c.particles.sample_interval
+                              : 0.5 * c.derived.lambda_sigma / std::sqrt(std::numbers::pi * c.physics.T_wall / 2);
   Progress progress;
   progress.kinetic_energy_start = engine.kinetic_energy();
   progress.potential_energy_start = engine.potential_energy();
@@ -120,6 +133,7 @@ nlohmann::json run_simulation(const Case& c, const RunOptions& options) {
                                    "or --overwrite to start afresh", options.out.string()));
     in.read(reinterpret_cast<char*>(&progress), sizeof progress);
     engine.load(in);
+    sampler.load(in);
     resumed = true;
     fmt::print(stderr, "zerog simulate: resuming {} at {} collisions, t = {:.6g} tau\n",
                phase_name(progress.phase), engine.tally().pair_collisions, engine.time());
@@ -140,20 +154,30 @@ nlohmann::json run_simulation(const Case& c, const RunOptions& options) {
       return by_time ? engine.next_event_time() > target_time
                      : engine.tally().pair_collisions >= target_collisions;
     };
+    const bool sampling = progress.phase == 1;
     while (!finished()) {
       const auto chunk_start = Clock::now();
-      for (int k = 0; k < 4096 && !finished(); ++k) engine.step();
+      for (int k = 0; k < 4096 && !finished(); ++k) {
+        if (sampling && engine.next_event_time() > progress.next_snapshot) {
+          const auto snapshot_start = Clock::now();
+          sampler.add(engine, progress.next_snapshot);
+          progress.next_snapshot += interval;
+          progress.sampling_seconds += std::chrono::duration<double>(Clock::now() - snapshot_start).count();
+        } else {
+          engine.step();
+        }
+      }
       const auto now = Clock::now();
       progress.loop_seconds += std::chrono::duration<double>(now - chunk_start).count();
       if (g_signal != 0) {
-        write_checkpoint(checkpoint, engine, progress, c.parameters);
+        write_checkpoint(checkpoint, engine, sampler, progress, c.parameters);
         throw RuntimeFailure(fmt::format("interrupted by signal {} at {} collisions; checkpoint written to {}: "
                                          "run the same command to resume", static_cast<int>(g_signal),
                                          engine.tally().pair_collisions, checkpoint.string()));
       }
       if (c.particles.checkpoint_interval > 0 &&
           std::chrono::duration<double>(now - last_checkpoint).count() >= c.particles.checkpoint_interval) {
-        write_checkpoint(checkpoint, engine, progress, c.parameters);
+        write_checkpoint(checkpoint, engine, sampler, progress, c.parameters);
         last_checkpoint = Clock::now();
       }
       if (options.progress && std::chrono::duration<double>(now - run_start).count() > 3.0 &&
@@ -174,6 +198,7 @@ nlohmann::json run_simulation(const Case& c, const RunOptions& options) {
     ++progress.phase;
     progress.phase_start_collisions = engine.tally().pair_collisions;
     progress.phase_start_time = engine.time();
+    progress.next_snapshot = engine.time() + interval;
   }
 
   const Tally& t = engine.tally();
@@ -224,6 +249,40 @@ nlohmann::json run_simulation(const Case& c, const RunOptions& options) {
       {"max_overlap", engine.max_overlap()},
       {"state_checksum", state_checksum(engine)},
   };
+  summary["sample_interval"] = interval;
+  summary["snapshots"] = sampler.snapshots();
+  summary["sampling_fraction"] = progress.sampling_seconds / std::max(progress.loop_seconds, 1e-9);
+  if (sampler.snapshots() >= 2 * FieldSampler::kMinBlocks) {
+    nlohmann::json field_parameters = c.parameters;
+    field_parameters["sampling"] = {{"interval", interval}, {"snapshots", sampler.snapshots()}};
+    const FieldResult fields = sampler.finish(interval, field_parameters);
+    write_field_file(options.out / "fields.h5", fields.fields);
+    const double lambda = c.derived.lambda_sigma;
+    nlohmann::json cells = nlohmann::json::array(), centres = nlohmann::json::array();
+    for (const auto& cell : fields.cells)
+      cells.push_back({{"x", cell.x / lambda}, {"y", cell.y / lambda}, {"sign", cell.sign},
+                       {"significance", cell.significance}});
+    for (const auto& centre : fields.flow_centres) centres.push_back({{"x", centre.x / lambda}, {"y", centre.y / lambda}});
+    summary.update({{"u_max", fields.u_max}, {"u_max_err", fields.u_max_err},
+                    {"mean_abs_vorticity", fields.mean_abs_vorticity},
+                    {"mean_abs_vorticity_err", fields.mean_abs_vorticity_err},
+                    {"n_cells", fields.cells.size()}, {"cells", cells},
+                    {"n_flow_centers", fields.flow_centres.size()}, {"flow_centers", centres},
+                    {"steady_state", fields.steady_state}, {"T_min", fields.T_min}, {"T_max", fields.T_max},
+                    {"correlation_time", fields.correlation_time}, {"blocks", fields.blocks},
+                    {"snapshots_per_block", fields.snapshots_per_block},
+                    {"error_bars_reliable", fields.error_bars_reliable},
+                    {"positions_unit", "lambda"}});
+    if (!fields.steady_state)
+      fmt::print(stderr, "zerog simulate: WARNING: the kinetic energy drifts between the two halves of the "
+                         "sample: the fields were not sampled in a steady state; lengthen particles.warmup\n");
+    if (!fields.error_bars_reliable)
+      fmt::print(stderr, "zerog simulate: warning: only {} blocks of two correlation times ({:.4g} tau): "
+                         "the error bars are rough; lengthen particles.sample\n", fields.blocks, fields.correlation_time);
+  } else {
+    fmt::print(stderr, "zerog simulate: warning: {} snapshots are too few for fields (need {}); no fields.h5\n",
+               sampler.snapshots(), 2 * FieldSampler::kMinBlocks);
+  }
   write_json_atomically(options.out / "summary.json", summary);
   std::error_code ignored;
   fs::remove(checkpoint, ignored);

@@ -80,6 +80,9 @@ class Engine {
   /// changes the dynamics).
   Vec position(std::int64_t i) const;
   Vec velocity(std::int64_t i) const;
+  /// The same at absolute time t, for t up to the next event (snapshots between events).
+  Vec position_at(std::int64_t i, double t) const;
+  Vec velocity_at(std::int64_t i, double t) const;
   double kinetic_energy() const;
   double potential_energy() const;
   Vec momentum() const;

@@ -1,0 +1,51 @@
+#pragma once
+// Convection diagnostics on a field grid, shared by particle and continuum fields:
+// vorticity, the stream function of the mass flux, convective cells (extrema of the
+// stream function that stand out of the noise) and flow centres (its saddle points
+// between cells). Coordinates are cell centres in sigma.
+#include <vector>
+
+#include "zerog/core/field_file.hpp"
+
+namespace zerog {
+
+/// omega = d_x u_y - d_y u_x: central differences inside, one-sided at the walls.
+std::vector<double> vorticity(const FieldGrid& grid, const std::vector<double>& ux,
+                              const std::vector<double>& uy);
+
+/// psi with j_x = d_y psi, j_y = -d_x psi and psi = 0 on the walls (no flux through
+/// them): the least-squares solution lap psi = d_y j_x - d_x j_y (5-point Laplacian,
+/// conjugate gradients).
+std::vector<double> stream_function(const FieldGrid& grid, const std::vector<double>& jx,
+                                    const std::vector<double>& jy);
+
+struct ConvectionCell {
+  double x = 0, y = 0;  ///< sigma
+  int sign = 0;         ///< +1 counter-clockwise (psi maximum), -1 clockwise (minimum)
+  double psi = 0, significance = 0;  ///< |psi| / its standard error
+};
+
+struct FlowCentre {
+  double x = 0, y = 0;  ///< sigma
+};
+
+/// The z-score a local extremum (or saddle) must exceed: a false detection anywhere in a
+/// noise-only field has probability `false_alarm` (Bonferroni over `candidates`).
+double detection_threshold(int candidates, double false_alarm = 0.01);
+
+/// Local extrema of psi (over the 8 neighbours, psi = 0 beyond the walls) with
+/// |psi| / psi_err above the threshold and separated from every stronger extremum of the
+/// same sign by a significant dip; positions refined by a parabola on each axis.
+std::vector<ConvectionCell> find_cells(const FieldGrid& grid, const std::vector<double>& psi,
+                                       const std::vector<double>& psi_err, double false_alarm = 0.01);
+
+/// Flow centres: the passes between cells of the same sign (the lowest point of sign*psi
+/// on the highest 8-connected path joining them), where the streamlines of neighbouring
+/// cells meet; kept when the pass lies significantly below both cells, positions refined
+/// to the saddle of the bilinear interpolant. None with fewer than two cells of a sign.
+std::vector<FlowCentre> find_flow_centres(const FieldGrid& grid, const std::vector<double>& psi,
+                                          const std::vector<double>& psi_err,
+                                          const std::vector<ConvectionCell>& cells,
+                                          double false_alarm = 0.01);
+
+}  // namespace zerog
