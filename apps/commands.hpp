@@ -17,6 +17,10 @@ Action add_check(CLI::App& app);
 Action add_coefficients(CLI::App& app);
 Action add_plot(CLI::App& app);
 Action add_simulate(CLI::App& app);
+Action add_basestate(CLI::App& app);
+
+/// Options after `--` on the command line, for PETSc and SLEPc.
+std::vector<std::string>& solver_options();
 
 /// The options every case-reading subcommand shares: the case file and `--set` overrides.
 struct CaseOptions {

@@ -1,5 +1,6 @@
 #include <cstdio>
 #include <iostream>
+#include <string>
 
 #include <fmt/format.h>
 
@@ -16,6 +17,11 @@ Case CaseOptions::load() const {
   std::vector<Override> overrides;
   for (const auto& s : set) overrides.push_back(parse_override(s));
   return load_case(file, overrides);
+}
+
+std::vector<std::string>& solver_options() {
+  static std::vector<std::string> options;
+  return options;
 }
 
 void add_case_options(CLI::App& command, CaseOptions& options) {
@@ -37,10 +43,21 @@ int main(int argc, char** argv) {
 #endif
   app.set_version_flag("--version", version_text);
   app.require_subcommand(1);
-  std::vector<app::Action> actions{app::add_check(app), app::add_coefficients(app),
-                                   app::add_simulate(app), app::add_plot(app)};
+  std::vector<app::Action> actions{app::add_check(app), app::add_coefficients(app), app::add_simulate(app),
+                                   app::add_plot(app)};
+#ifdef ZEROG_WITH_CONTINUUM
+  actions.push_back(app::add_basestate(app));
+#endif
+  // Everything after `--` belongs to PETSc/SLEPc.
+  int own = argc;
+  for (int k = 1; k < argc; ++k)
+    if (std::string(argv[k]) == "--") {
+      own = k;
+      break;
+    }
+  for (int k = own + 1; k < argc; ++k) app::solver_options().push_back(argv[k]);
   try {
-    app.parse(argc, argv);
+    app.parse(own, argv);
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
   } catch (const CLI::CallForAllHelp& e) {

@@ -1,4 +1,7 @@
-add_library(zerog_continuum petsc_environment.cpp)
+# Granular Navier-Stokes with PETSc, SLEPc and SUNDIALS.
+add_library(zerog_continuum src/petsc_environment.cpp src/base_state.cpp)
 target_include_directories(zerog_continuum PUBLIC include)
 target_link_libraries(zerog_continuum PUBLIC zerog_core PkgConfig::SLEPC PkgConfig::PETSC MPI::MPI_CXX
-                                             zerog_hdf5 SUNDIALS::kinsol SUNDIALS::cvode)
+                                             zerog_hdf5 SUNDIALS::kinsol SUNDIALS::nvecserial
+                                             SUNDIALS::sunlinsoldense SUNDIALS::sunmatrixdense
+                                      PRIVATE fmt::fmt)

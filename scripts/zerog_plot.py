@@ -5,6 +5,7 @@ Looks at what the folder holds and draws what fits into DIR/plots/*.png:
   coefficients.json  ->  coefficients.png (reduced transport coefficients against alpha)
   fields.h5          ->  temperature.png (T with streamlines of the mass flux, cells and
                          flow centres), vorticity.png, density.png, profiles.png
+  basestate.h5       ->  basestate_T.png, basestate_n.png, basestate_profiles.png
 """
 import json
 import os
@@ -81,10 +82,10 @@ def title_of(params, summary):
     return text
 
 
-def plot_fields(folder):
+def plot_fields(folder, source="fields.h5", prefix=""):
     import numpy as np
 
-    grid, f, units, params = load_fields(os.path.join(folder, "fields.h5"))
+    grid, f, units, params = load_fields(os.path.join(folder, source))
     summary_path = os.path.join(folder, "summary.json")
     summary = json.load(open(summary_path)) if os.path.exists(summary_path) else {}
     x, y = grid["x_lambda"], grid["y_lambda"]
@@ -122,13 +123,18 @@ def plot_fields(folder):
         for centre in summary.get("flow_centers", []):
             ax.plot(centre["x"], centre["y"], marker="X", color="red", markeredgecolor="k", markersize=10)
 
-    field_map("T", "temperature T", "temperature.png", "inferno", extra=flow)
-    field_map("vorticity", r"vorticity $\omega$", "vorticity.png", "RdBu_r", symmetric=True)
-    field_map("n", "number density n", "density.png", "viridis")
+    if prefix:  # a continuum base state: no flow
+        field_map("T", "temperature T", prefix + "T.png", "inferno")
+        field_map("n", "number density n", prefix + "n.png", "viridis")
+    else:
+        field_map("T", "temperature T", "temperature.png", "inferno", extra=flow)
+        field_map("vorticity", r"vorticity $\omega$", "vorticity.png", "RdBu_r", symmetric=True)
+        field_map("n", "number density n", "density.png", "viridis")
 
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
     for ax, name in zip(axes, ["T", "n"]):
-        value, error = f[name], f[name + "_err"]
+        value = f[name]
+        error = f.get(name + "_err", np.zeros_like(value))
         # Arrays are [ny][nx]: a profile along y averages over x (axis 1), and the reverse.
         for mean_axis, coord, label in [(1, y, "along y (mean over x)"), (0, x, "along x (mean over y)")]:
             count = value.shape[mean_axis]
@@ -139,7 +145,7 @@ def plot_fields(folder):
         ax.set_ylabel(f"{name} [{units[name]}]")
         ax.legend()
     fig.suptitle(title, fontsize=9)
-    save(fig, folder, "profiles.png")
+    save(fig, folder, prefix + "profiles.png")
 
 
 def main():
@@ -154,8 +160,11 @@ def main():
     if os.path.exists(os.path.join(folder, "fields.h5")):
         plot_fields(folder)
         drawn += 1
+    if os.path.exists(os.path.join(folder, "basestate.h5")):
+        plot_fields(folder, "basestate.h5", "basestate_")
+        drawn += 1
     if drawn == 0:
-        print(f"zerog plot: error: {folder}: nothing to plot (no coefficients.json, fields.h5)",
+        print(f"zerog plot: error: {folder}: nothing to plot (no coefficients.json, fields.h5, basestate.h5)",
               file=sys.stderr)
         return 2
     return 0

@@ -27,3 +27,15 @@ gtest_discover_tests(test_particles_physics PROPERTIES LABELS integration)
 add_executable(test_fields test_fields.cpp)
 target_link_libraries(test_fields PRIVATE zerog_particles GTest::gtest_main)
 gtest_discover_tests(test_fields PROPERTIES LABELS integration)
+
+if(ZEROG_WITH_CONTINUUM)
+  # The continuum base state (PETSc, SUNDIALS); one executable, as each starts MPI.
+  add_executable(test_base_state test_base_state.cpp)
+  target_link_libraries(test_base_state PRIVATE zerog_continuum GTest::gtest)
+  gtest_discover_tests(test_base_state PROPERTIES LABELS integration RESOURCE_LOCK mpi)
+endif()
+if(ZEROG_WITH_CONTINUUM)
+  add_test(NAME base_state_mpi COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi_basestate.sh $<TARGET_FILE:zerog>
+           ${PROJECT_SOURCE_DIR}/cases/large-alpha0.9-alphaw0.6.toml ${CMAKE_CURRENT_BINARY_DIR}/mpi_work)
+  set_tests_properties(base_state_mpi PROPERTIES LABELS integration RESOURCE_LOCK mpi)
+endif()

@@ -1,5 +1,7 @@
 #include "zerog/core/field_file.hpp"
 
+#include <algorithm>
+
 #include <fmt/format.h>
 #include <hdf5.h>
 
@@ -130,6 +132,25 @@ std::vector<double> FieldGrid::edges(int axis, double unit_sigma) const {
   std::vector<double> x(static_cast<std::size_t>(n) + 1);
   for (int i = 0; i <= n; ++i) x[i] = i * h;
   return x;
+}
+
+std::vector<double> average_onto(const FieldGrid& from, const std::vector<double>& values, const FieldGrid& to) {
+  auto overlap = [](double a0, double a1, double b0, double b1) { return std::max(0.0, std::min(a1, b1) - std::max(a0, b0)); };
+  std::vector<double> out(to.cells(), 0.0), weight(to.cells(), 0.0);
+  for (int j = 0; j < from.ny; ++j)
+    for (int i = 0; i < from.nx; ++i)
+      for (int J = 0; J < to.ny; ++J) {
+        const double wy = overlap(j * from.dy(), (j + 1) * from.dy(), J * to.dy(), (J + 1) * to.dy());
+        if (wy <= 0) continue;
+        for (int I = 0; I < to.nx; ++I) {
+          const double w = wy * overlap(i * from.dx(), (i + 1) * from.dx(), I * to.dx(), (I + 1) * to.dx());
+          if (w <= 0) continue;
+          out[to.index(I, J)] += w * values[from.index(i, j)];
+          weight[to.index(I, J)] += w;
+        }
+      }
+  for (std::size_t k = 0; k < out.size(); ++k) out[k] = weight[k] > 0 ? out[k] / weight[k] : 0.0;
+  return out;
 }
 
 const Field* FieldSet::find(const std::string& name) const {

@@ -47,6 +47,10 @@ struct FieldSet {
   const Field* find(const std::string& name) const;
 };
 
+/// Averages a field on `from` over the cells of `to` (same box), weighting by overlap area:
+/// continuum fields onto particle bins.
+std::vector<double> average_onto(const FieldGrid& from, const std::vector<double>& values, const FieldGrid& to);
+
 /// Writes `path` (HDF5) and its .xmf sidecar, each atomically. Throws InputError on a
 /// field whose size does not match the grid, RuntimeFailure on an HDF5 failure.
 void write_field_file(const std::filesystem::path& path, const FieldSet& set);

@@ -1,0 +1,421 @@
+#include "zerog/continuum/base_state.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include <fmt/format.h>
+#include <kinsol/kinsol.h>
+#include <nvector/nvector_serial.h>
+#include <petscdmda.h>
+#include <petscsnes.h>
+#include <sunlinsol/sunlinsol_dense.h>
+#include <sunmatrix/sunmatrix_dense.h>
+
+#include "zerog/core/coefficients.hpp"
+#include "zerog/core/errors.hpp"
+
+namespace zerog::continuum {
+namespace {
+
+void check(PetscErrorCode code, const char* what) {
+  if (code != 0) throw RuntimeFailure(fmt::format("PETSc: {} failed (error {})", what, static_cast<int>(code)));
+}
+
+struct Context {
+  const BaseStateProblem* problem;
+  double P = 1, scale = 1;  // pressure; continuation factor on the dissipation
+  double hx = 1, hy = 1;
+  PetscInt nx = 1, ny = 1;
+};
+
+constexpr double kTiny = 1e-300;
+
+/// A wall's contribution to the outward flux of psi through the boundary face of a cell
+/// with value c; `inner` is the next cell inward (for the second-order wall value), h the
+/// cell size normal to the wall, length the face length. Also its derivatives.
+struct WallTerm {
+  double flux = 0, d_cell = 0, d_inner = 0;
+};
+
+WallTerm wall_term(const Context& ctx, int wall, double c, double inner, bool has_inner, double h, double length) {
+  const auto& p = *ctx.problem;
+  WallTerm t;
+  switch (p.walls[wall / 2]) {
+    case WallKind::thermal: {
+      const double psi_wall = std::pow(p.wall_temperature[wall], 1.5);
+      t.flux = (psi_wall - c) / (0.5 * h) * length;
+      t.d_cell = -length / (0.5 * h);
+      break;
+    }
+    case WallKind::inelastic: {
+      // d_n psi = (3/2) sqrt(T) d_n T = -(3/2) W P psi_wall^(1/3), psi_wall extrapolated.
+      const double psi_wall = has_inner ? std::max(1.5 * c - 0.5 * inner, kTiny) : std::max(c, kTiny);
+      const double k = -1.5 * ctx.scale * p.wall_loss * ctx.P * length;
+      t.flux = k * std::cbrt(psi_wall);
+      const double d = k / 3.0 * std::pow(psi_wall, -2.0 / 3.0);
+      t.d_cell = has_inner ? 1.5 * d : d;
+      t.d_inner = has_inner ? -0.5 * d : 0.0;
+      break;
+    }
+    case WallKind::elastic:
+    case WallKind::periodic:
+      break;
+  }
+  return t;
+}
+
+PetscErrorCode residual(DMDALocalInfo* info, PetscScalar** psi, PetscScalar** F, void* user) {
+  const auto& ctx = *static_cast<Context*>(user);
+  const auto& p = *ctx.problem;
+  const bool px = p.walls[0] == WallKind::periodic, py = p.walls[1] == WallKind::periodic;
+  const double a = ctx.scale * p.source * ctx.P * ctx.P * ctx.hx * ctx.hy;
+  for (PetscInt j = info->ys; j < info->ys + info->ym; ++j)
+    for (PetscInt i = info->xs; i < info->xs + info->xm; ++i) {
+      const double c = psi[j][i];
+      double sum = 0;
+      if (i > 0 || px) sum += (psi[j][i - 1] - c) / ctx.hx * ctx.hy;
+      else sum += wall_term(ctx, 0, c, ctx.nx > 1 ? psi[j][i + 1] : c, ctx.nx > 1, ctx.hx, ctx.hy).flux;
+      if (i < ctx.nx - 1 || px) sum += (psi[j][i + 1] - c) / ctx.hx * ctx.hy;
+      else sum += wall_term(ctx, 1, c, ctx.nx > 1 ? psi[j][i - 1] : c, ctx.nx > 1, ctx.hx, ctx.hy).flux;
+      if (j > 0 || py) sum += (psi[j - 1][i] - c) / ctx.hy * ctx.hx;
+      else sum += wall_term(ctx, 2, c, ctx.ny > 1 ? psi[j + 1][i] : c, ctx.ny > 1, ctx.hy, ctx.hx).flux;
+      if (j < ctx.ny - 1 || py) sum += (psi[j + 1][i] - c) / ctx.hy * ctx.hx;
+      else sum += wall_term(ctx, 3, c, ctx.ny > 1 ? psi[j - 1][i] : c, ctx.ny > 1, ctx.hy, ctx.hx).flux;
+      F[j][i] = (2.0 / 3.0) * sum - a / std::cbrt(std::max(c, kTiny));
+    }
+  return 0;
+}
+
+PetscErrorCode jacobian(DMDALocalInfo* info, PetscScalar** psi, Mat J, Mat, void* user) {
+  const auto& ctx = *static_cast<Context*>(user);
+  const auto& p = *ctx.problem;
+  const bool px = p.walls[0] == WallKind::periodic, py = p.walls[1] == WallKind::periodic;
+  const double a = ctx.scale * p.source * ctx.P * ctx.P * ctx.hx * ctx.hy;
+  for (PetscInt j = info->ys; j < info->ys + info->ym; ++j)
+    for (PetscInt i = info->xs; i < info->xs + info->xm; ++i) {
+      const double c = psi[j][i];
+      // Columns: centre, west, east, south, north.
+      MatStencil row{}, col[5]{};
+      row.i = i, row.j = j;
+      double v[5] = {0, 0, 0, 0, 0};
+      const PetscInt ci[5] = {i, i - 1, i + 1, i, i}, cj[5] = {j, j, j, j - 1, j + 1};
+      bool used[5] = {true, false, false, false, false};
+      auto add_face = [&](int k, double coupling) { v[0] -= coupling, v[k] += coupling, used[k] = true; };
+      auto add_wall = [&](const WallTerm& t, int inner_column) {
+        v[0] += t.d_cell;
+        if (t.d_inner != 0.0) v[inner_column] += t.d_inner, used[inner_column] = true;
+      };
+      if (i > 0 || px) add_face(1, ctx.hy / ctx.hx);
+      else add_wall(wall_term(ctx, 0, c, ctx.nx > 1 ? psi[j][i + 1] : c, ctx.nx > 1, ctx.hx, ctx.hy), 2);
+      if (i < ctx.nx - 1 || px) add_face(2, ctx.hy / ctx.hx);
+      else add_wall(wall_term(ctx, 1, c, ctx.nx > 1 ? psi[j][i - 1] : c, ctx.nx > 1, ctx.hx, ctx.hy), 1);
+      if (j > 0 || py) add_face(3, ctx.hx / ctx.hy);
+      else add_wall(wall_term(ctx, 2, c, ctx.ny > 1 ? psi[j + 1][i] : c, ctx.ny > 1, ctx.hy, ctx.hx), 4);
+      if (j < ctx.ny - 1 || py) add_face(4, ctx.hx / ctx.hy);
+      else add_wall(wall_term(ctx, 3, c, ctx.ny > 1 ? psi[j - 1][i] : c, ctx.ny > 1, ctx.hy, ctx.hx), 3);
+      int n = 0;
+      double values[5];
+      for (int k = 0; k < 5; ++k) {
+        if (!used[k]) continue;
+        col[n].i = ci[k], col[n].j = cj[k];
+        values[n++] = (2.0 / 3.0) * v[k];
+      }
+      values[0] += a / 3.0 * std::pow(std::max(c, kTiny), -4.0 / 3.0);
+      PetscCall(MatSetValuesStencil(J, 1, &row, n, col, values, INSERT_VALUES));
+    }
+  PetscCall(MatAssemblyBegin(J, MAT_FINAL_ASSEMBLY));
+  PetscCall(MatAssemblyEnd(J, MAT_FINAL_ASSEMBLY));
+  return 0;
+}
+
+/// P <psi^(-2/3)> over the box (the particle-number constraint is this = 1).
+double mean_inverse_temperature(Vec psi, const Context& ctx, const BaseStateProblem& p) {
+  const PetscScalar* x = nullptr;
+  PetscInt n = 0;
+  check(VecGetLocalSize(psi, &n), "VecGetLocalSize");
+  check(VecGetArrayRead(psi, &x), "VecGetArrayRead");
+  double local = 0;
+  for (PetscInt k = 0; k < n; ++k) local += std::pow(std::max(x[k], kTiny), -2.0 / 3.0);
+  check(VecRestoreArrayRead(psi, &x), "VecRestoreArrayRead");
+  double total = 0;
+  MPI_Allreduce(&local, &total, 1, MPI_DOUBLE, MPI_SUM, PETSC_COMM_WORLD);
+  return total * ctx.hx * ctx.hy / (p.Lx * p.Ly);
+}
+
+/// The y-only residual: one column of unit width, walls 2 and 3 only; u = (psi_0..psi_{n-1}, P).
+int column_residual(N_Vector u, N_Vector f, void* user) {
+  auto& ctx = *static_cast<Context*>(user);
+  const double* x = N_VGetArrayPointer(u);
+  double* F = N_VGetArrayPointer(f);
+  const PetscInt n = ctx.ny;
+  ctx.P = x[n];
+  const double a = ctx.scale * ctx.problem->source * ctx.P * ctx.P * ctx.hy;
+  double mean = 0;
+  for (PetscInt j = 0; j < n; ++j) {
+    const double c = x[j];
+    double sum = 0;
+    if (j > 0) sum += (x[j - 1] - c) / ctx.hy;
+    else sum += wall_term(ctx, 2, c, n > 1 ? x[1] : c, n > 1, ctx.hy, 1.0).flux;
+    if (j < n - 1) sum += (x[j + 1] - c) / ctx.hy;
+    else sum += wall_term(ctx, 3, c, n > 1 ? x[n - 2] : c, n > 1, ctx.hy, 1.0).flux;
+    F[j] = (2.0 / 3.0) * sum - a / std::cbrt(std::max(c, kTiny));
+    mean += std::pow(std::max(c, kTiny), -2.0 / 3.0) / n;
+  }
+  F[n] = ctx.P * mean - 1.0;
+  return 0;
+}
+
+}  // namespace
+
+BaseStateProblem BaseStateProblem::from_case(const Case& c) {
+  const auto k = transport_coefficients(c.physics.alpha);
+  if (k.kappa_minus_mu <= 0.0)
+    throw RuntimeFailure(fmt::format("no hydrostatic base state at alpha = {}: {}", c.physics.alpha, k.singularity()));
+  BaseStateProblem p;
+  p.Lx = p.Ly = c.derived.L_over_lambda;
+  p.walls = {c.walls.x, c.walls.y};
+  p.wall_temperature = {c.physics.T_wall, c.physics.T_wall, c.physics.T_bottom, c.physics.T_top};
+  p.source = k.zeta / (4.0 * k.kappa_minus_mu);
+  const double aw = c.physics.alpha_w;
+  p.wall_loss = (1.0 - aw * aw) / (4.0 * std::sqrt(2.0 * std::numbers::pi) * k.kappa_minus_mu);
+  if (c.walls.x != WallKind::thermal && c.walls.y != WallKind::thermal)
+    throw InputError(fmt::format("{}: walls.x = \"{}\", walls.y = \"{}\": a hydrostatic base state needs a "
+                                 "pair of thermal walls (the only energy source)", c.source,
+                                 to_string(c.walls.x), to_string(c.walls.y)));
+  return p;
+}
+
+BaseState solve_base_state(const BaseStateProblem& problem, int nx, int ny) {
+  Context ctx{&problem, 1.0, 1.0, problem.Lx / nx, problem.Ly / ny, nx, ny};
+  const auto boundary = [](WallKind w) { return w == WallKind::periodic ? DM_BOUNDARY_PERIODIC : DM_BOUNDARY_NONE; };
+  DM da = nullptr;
+  check(DMDACreate2d(PETSC_COMM_WORLD, boundary(problem.walls[0]), boundary(problem.walls[1]), DMDA_STENCIL_STAR,
+                     nx, ny, PETSC_DECIDE, PETSC_DECIDE, 1, 1, nullptr, nullptr, &da), "DMDACreate2d");
+  check(DMSetFromOptions(da), "DMSetFromOptions");
+  check(DMSetUp(da), "DMSetUp");
+  check(DMDASetFieldName(da, 0, "psi"), "DMDASetFieldName");
+  SNES snes = nullptr;
+  check(SNESCreate(PETSC_COMM_WORLD, &snes), "SNESCreate");
+  check(SNESSetOptionsPrefix(snes, "base_"), "SNESSetOptionsPrefix");
+  check(SNESSetDM(snes, da), "SNESSetDM");
+  check(DMDASNESSetFunctionLocal(da, INSERT_VALUES, reinterpret_cast<DMDASNESFunction>(residual), &ctx), "residual");
+  check(DMDASNESSetJacobianLocal(da, reinterpret_cast<DMDASNESJacobian>(jacobian), &ctx), "jacobian");
+  check(SNESSetTolerances(snes, 1e-13, 1e-11, 1e-14, 50, 10000), "SNESSetTolerances");
+  {
+    KSP ksp = nullptr;
+    PC pc = nullptr;
+    check(SNESGetKSP(snes, &ksp), "SNESGetKSP");
+    check(KSPGetPC(ksp, &pc), "KSPGetPC");
+    check(PCSetType(pc, PCGAMG), "PCSetType");  // multigrid: cost about linear in cells
+    check(KSPSetTolerances(ksp, 1e-12, 1e-14, PETSC_DEFAULT, 500), "KSPSetTolerances");
+  }
+  check(SNESSetFromOptions(snes), "SNESSetFromOptions");
+
+  Vec psi = nullptr, last = nullptr;
+  check(DMCreateGlobalVector(da, &psi), "DMCreateGlobalVector");
+  check(VecDuplicate(psi, &last), "VecDuplicate");
+  double T_guess = 0;
+  int thermal = 0;
+  for (int w = 0; w < 4; ++w)
+    if (problem.walls[w / 2] == WallKind::thermal) T_guess += problem.wall_temperature[w], ++thermal;
+  check(VecSet(psi, std::pow(T_guess / thermal, 1.5)), "VecSet");
+
+  BaseState state;
+  auto solve_at_scale = [&](double scale) {
+    // Newton in psi at fixed P, secant in P for the particle number.
+    ctx.scale = scale;
+    double P_old = ctx.P, g_old = 0;
+    for (int k = 0; k < 60; ++k) {
+      check(SNESSolve(snes, nullptr, psi), "SNESSolve");
+      SNESConvergedReason reason;
+      check(SNESGetConvergedReason(snes, &reason), "SNESGetConvergedReason");
+      PetscInt its = 0, lits = 0;
+      SNESGetIterationNumber(snes, &its);
+      SNESGetLinearSolveIterations(snes, &lits);
+      state.newton_iterations += static_cast<int>(its), state.linear_iterations += static_cast<int>(lits);
+      if (reason <= 0) return false;
+      ++state.pressure_iterations;
+      const double m = mean_inverse_temperature(psi, ctx, problem), g = ctx.P * m - 1.0;
+      state.mass_residual = g;
+      // The constraint is met to the accuracy of the Newton solve (relative 1e-11).
+      if (std::abs(g) < 1e-11) return true;
+      double P_next = 1.0 / m;  // fixed point, then secant
+      if (k > 0 && g != g_old) P_next = ctx.P - g * (ctx.P - P_old) / (g - g_old);
+      if (!(P_next > 0) || !std::isfinite(P_next)) return false;
+      if (std::abs(P_next - ctx.P) < 1e-14 * ctx.P) return std::abs(g) < 1e-9;
+      P_old = ctx.P, g_old = g, ctx.P = P_next;
+    }
+    return false;
+  };
+
+  check(VecCopy(psi, last), "VecCopy");
+  double last_P = ctx.P;
+  if (!solve_at_scale(1.0)) {
+    // Continuation in the strength of the dissipation, from the elastic problem up.
+    check(VecSet(psi, std::pow(T_guess / thermal, 1.5)), "VecSet");
+    ctx.P = 1.0;
+    if (!solve_at_scale(0.0)) throw RuntimeFailure("base state: even the elastic problem did not converge");
+    double reached = 0, step = 0.25;
+    check(VecCopy(psi, last), "VecCopy");
+    last_P = ctx.P;
+    while (reached < 1.0) {
+      const double next = std::min(1.0, reached + step);
+      if (solve_at_scale(next)) {
+        reached = next, ++state.continuation_steps;
+        check(VecCopy(psi, last), "VecCopy");
+        last_P = ctx.P;
+        step *= 1.5;
+      } else {
+        check(VecCopy(last, psi), "VecCopy");
+        ctx.P = last_P;
+        step *= 0.5;
+        if (step < 1e-4)
+          throw RuntimeFailure(fmt::format(
+              "no hydrostatic base state: continuation in the dissipation stalled at {:.4g} of its full strength "
+              "(P~ = {:.6g}; source C = {:.6g}, wall loss W = {:.6g}, L = {:.6g} lambda): past the fold of this "
+              "Bratu-like problem", reached, last_P, problem.source, problem.wall_loss, problem.Lx));
+      }
+    }
+  }
+
+  // Gather the solution, in natural order, on every rank.
+  Vec natural = nullptr, all = nullptr;
+  VecScatter scatter = nullptr;
+  check(DMDACreateNaturalVector(da, &natural), "DMDACreateNaturalVector");
+  check(DMDAGlobalToNaturalBegin(da, psi, INSERT_VALUES, natural), "DMDAGlobalToNaturalBegin");
+  check(DMDAGlobalToNaturalEnd(da, psi, INSERT_VALUES, natural), "DMDAGlobalToNaturalEnd");
+  check(VecScatterCreateToAll(natural, &scatter, &all), "VecScatterCreateToAll");
+  check(VecScatterBegin(scatter, natural, all, INSERT_VALUES, SCATTER_FORWARD), "VecScatterBegin");
+  check(VecScatterEnd(scatter, natural, all, INSERT_VALUES, SCATTER_FORWARD), "VecScatterEnd");
+  const PetscScalar* x = nullptr;
+  check(VecGetArrayRead(all, &x), "VecGetArrayRead");
+  state.nx = nx, state.ny = ny, state.Lx = problem.Lx, state.Ly = problem.Ly, state.P = ctx.P;
+  state.T.resize(static_cast<std::size_t>(nx) * ny);
+  for (std::size_t k = 0; k < state.T.size(); ++k) state.T[k] = std::pow(std::max(x[k], kTiny), 2.0 / 3.0);
+  check(VecRestoreArrayRead(all, &x), "VecRestoreArrayRead");
+  VecScatterDestroy(&scatter);
+  VecDestroy(&all);
+  VecDestroy(&natural);
+  VecDestroy(&last);
+  VecDestroy(&psi);
+  SNESDestroy(&snes);
+  DMDestroy(&da);
+  return state;
+}
+
+double jacobian_error(const BaseStateProblem& problem, int nx, int ny, double psi_value, double P) {
+  Context ctx{&problem, P, 1.0, problem.Lx / nx, problem.Ly / ny, nx, ny};
+  const auto boundary = [](WallKind w) { return w == WallKind::periodic ? DM_BOUNDARY_PERIODIC : DM_BOUNDARY_NONE; };
+  DM da = nullptr;
+  check(DMDACreate2d(PETSC_COMM_WORLD, boundary(problem.walls[0]), boundary(problem.walls[1]), DMDA_STENCIL_STAR,
+                     nx, ny, PETSC_DECIDE, PETSC_DECIDE, 1, 1, nullptr, nullptr, &da), "DMDACreate2d");
+  check(DMSetUp(da), "DMSetUp");
+  SNES snes = nullptr;
+  check(SNESCreate(PETSC_COMM_WORLD, &snes), "SNESCreate");
+  check(SNESSetDM(snes, da), "SNESSetDM");
+  check(DMDASNESSetFunctionLocal(da, INSERT_VALUES, reinterpret_cast<DMDASNESFunction>(residual), &ctx), "residual");
+  check(DMDASNESSetJacobianLocal(da, reinterpret_cast<DMDASNESJacobian>(jacobian), &ctx), "jacobian");
+  Vec x = nullptr, r = nullptr;
+  check(DMCreateGlobalVector(da, &x), "DMCreateGlobalVector");
+  check(VecDuplicate(x, &r), "VecDuplicate");
+  // A non-uniform state, so every term of the Jacobian is exercised.
+  PetscInt start = 0, end = 0;
+  check(VecGetOwnershipRange(x, &start, &end), "VecGetOwnershipRange");
+  for (PetscInt k = start; k < end; ++k) check(VecSetValue(x, k, psi_value * (1.0 + 0.3 * std::sin(0.7 * k)), INSERT_VALUES), "VecSetValue");
+  check(VecAssemblyBegin(x), "VecAssemblyBegin");
+  check(VecAssemblyEnd(x), "VecAssemblyEnd");
+  Mat J = nullptr, Jfd = nullptr;
+  check(DMCreateMatrix(da, &J), "DMCreateMatrix");
+  check(DMCreateMatrix(da, &Jfd), "DMCreateMatrix");
+  check(SNESComputeJacobian(snes, x, J, J), "SNESComputeJacobian");
+  check(SNESComputeFunction(snes, x, r), "SNESComputeFunction");
+  check(SNESComputeJacobianDefault(snes, x, Jfd, Jfd, nullptr), "SNESComputeJacobianDefault");
+  PetscReal norm = 0, difference = 0;
+  check(MatNorm(J, NORM_FROBENIUS, &norm), "MatNorm");
+  check(MatAXPY(Jfd, -1.0, J, DIFFERENT_NONZERO_PATTERN), "MatAXPY");
+  check(MatNorm(Jfd, NORM_FROBENIUS, &difference), "MatNorm");
+  MatDestroy(&J), MatDestroy(&Jfd), VecDestroy(&x), VecDestroy(&r), SNESDestroy(&snes), DMDestroy(&da);
+  return difference / norm;
+}
+
+BaseState solve_base_state_1d(const BaseStateProblem& problem, int ny) {
+  if (problem.walls[1] != WallKind::thermal || problem.walls[0] == WallKind::thermal ||
+      (problem.walls[0] == WallKind::inelastic && problem.wall_loss != 0.0))
+    throw InputError("the 1D base state needs thermal walls at bottom and top and sidewalls that lose no energy "
+                     "(elastic, periodic, or inelastic with alpha_w = 1)");
+  Context ctx{&problem, 1.0, 1.0, problem.Lx, problem.Ly / ny, 1, ny};
+  SUNContext sun = nullptr;
+  if (SUNContext_Create(nullptr, &sun) != 0) throw RuntimeFailure("SUNDIALS: cannot create a context");
+  const sunindextype n = ny + 1;
+  N_Vector u = N_VNew_Serial(n, sun), scale = N_VNew_Serial(n, sun), last = N_VNew_Serial(n, sun);
+  SUNMatrix J = SUNDenseMatrix(n, n, sun);
+  SUNLinearSolver solver = SUNLinSol_Dense(u, J, sun);
+  void* kinsol = KINCreate(sun);
+  auto cleanup = [&] {
+    KINFree(&kinsol);
+    SUNLinSolFree(solver);
+    SUNMatDestroy(J);
+    N_VDestroy(u), N_VDestroy(scale), N_VDestroy(last);
+    SUNContext_Free(&sun);
+  };
+  N_VConst(1.0, scale);
+  const double T_guess = 0.5 * (problem.wall_temperature[2] + problem.wall_temperature[3]);
+  auto initial = [&] {
+    double* x = N_VGetArrayPointer(u);
+    for (int j = 0; j < ny; ++j) x[j] = std::pow(T_guess, 1.5);
+    x[ny] = T_guess;  // a uniform gas at T_guess with n = n_bar
+  };
+  initial();
+  KINInit(kinsol, column_residual, u);
+  KINSetUserData(kinsol, &ctx);
+  KINSetLinearSolver(kinsol, solver, J);
+  KINSetFuncNormTol(kinsol, 1e-13);
+  KINSetScaledStepTol(kinsol, 1e-15);
+  KINSetMaxSetupCalls(kinsol, 1);  // a fresh Jacobian every step: plain Newton
+  KINSetNumMaxIters(kinsol, 200);
+  BaseState state;
+  auto solve_at_scale = [&](double s) {
+    ctx.scale = s;
+    const int flag = KINSol(kinsol, u, KIN_LINESEARCH, scale, scale);
+    long iterations = 0;
+    KINGetNumNonlinSolvIters(kinsol, &iterations);
+    state.newton_iterations += static_cast<int>(iterations);
+    return flag >= 0;
+  };
+  if (!solve_at_scale(1.0)) {
+    initial();
+    if (!solve_at_scale(0.0)) {
+      cleanup();
+      throw RuntimeFailure("1D base state: even the elastic problem did not converge");
+    }
+    N_VScale(1.0, u, last);
+    double reached = 0, step = 0.25;
+    while (reached < 1.0) {
+      const double next = std::min(1.0, reached + step);
+      if (solve_at_scale(next)) {
+        reached = next, ++state.continuation_steps, step *= 1.5;
+        N_VScale(1.0, u, last);
+      } else {
+        N_VScale(1.0, last, u);
+        step *= 0.5;
+        if (step < 1e-4) {
+          const double P = N_VGetArrayPointer(last)[ny];
+          cleanup();
+          throw RuntimeFailure(fmt::format("no 1D base state: continuation stalled at {:.4g} of the full dissipation "
+                                           "(P~ = {:.6g}, L = {:.6g} lambda): past the fold", reached, P, problem.Ly));
+        }
+      }
+    }
+  }
+  const double* x = N_VGetArrayPointer(u);
+  state.nx = 1, state.ny = ny, state.Lx = problem.Lx, state.Ly = problem.Ly, state.P = x[ny];
+  state.T.resize(ny);
+  double mean = 0;
+  for (int j = 0; j < ny; ++j) state.T[j] = std::pow(std::max(x[j], kTiny), 2.0 / 3.0), mean += 1.0 / state.T[j] / ny;
+  state.mass_residual = state.P * mean - 1.0;
+  cleanup();
+  return state;
+}
+
+}  // namespace zerog::continuum
