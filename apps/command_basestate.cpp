@@ -66,7 +66,6 @@ Action add_basestate(CLI::App& app) {
                            {"T_max", *T_max}, {"T_center", T_center}, {"mass_residual", state.mass_residual},
                            {"newton_iterations", state.newton_iterations},
                            {"linear_iterations", state.linear_iterations},
-                           {"pressure_iterations", state.pressure_iterations},
                            {"continuation_steps", state.continuation_steps}, {"wall_seconds", seconds},
                            {"grid", {state.nx, state.ny}}});
     fmt::print("P~ = {:.10g}, T_min = {:.6g}, T_max = {:.6g}, T_center = {:.6g} ({} Newton, {} linear iterations, {:.3g} s)\n",

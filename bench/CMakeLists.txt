@@ -1,2 +1,6 @@
 add_executable(engine_bench engine_bench.cpp)
 target_link_libraries(engine_bench PRIVATE zerog_particles fmt::fmt)
+if(ZEROG_WITH_CONTINUUM)
+  add_executable(basestate_bench basestate_bench.cpp)
+  target_link_libraries(basestate_bench PRIVATE zerog_continuum)
+endif()

@@ -27,6 +27,7 @@ struct Context {
   double P = 1, scale = 1;  // pressure; continuation factor on the dissipation
   double hx = 1, hy = 1;
   PetscInt nx = 1, ny = 1;
+  bool coupled = false;  // P from the particle number, P = 1 / <psi^(-2/3)>, at every evaluation
 };
 
 constexpr double kTiny = 1e-300;
@@ -66,8 +67,15 @@ WallTerm wall_term(const Context& ctx, int wall, double c, double inner, bool ha
 }
 
 PetscErrorCode residual(DMDALocalInfo* info, PetscScalar** psi, PetscScalar** F, void* user) {
-  const auto& ctx = *static_cast<Context*>(user);
+  auto& ctx = *static_cast<Context*>(user);
   const auto& p = *ctx.problem;
+  if (ctx.coupled) {  // every rank evaluates the residual together, so the reduction is safe
+    double local = 0, total = 0;
+    for (PetscInt j = info->ys; j < info->ys + info->ym; ++j)
+      for (PetscInt i = info->xs; i < info->xs + info->xm; ++i) local += std::pow(std::max(psi[j][i], kTiny), -2.0 / 3.0);
+    MPI_Allreduce(&local, &total, 1, MPI_DOUBLE, MPI_SUM, PETSC_COMM_WORLD);
+    ctx.P = p.Lx * p.Ly / (total * ctx.hx * ctx.hy);
+  }
   const bool px = p.walls[0] == WallKind::periodic, py = p.walls[1] == WallKind::periodic;
   const double a = ctx.scale * p.source * ctx.P * ctx.P * ctx.hx * ctx.hy;
   for (PetscInt j = info->ys; j < info->ys + info->ym; ++j)
@@ -87,7 +95,9 @@ PetscErrorCode residual(DMDALocalInfo* info, PetscScalar** psi, PetscScalar** F,
   return 0;
 }
 
-PetscErrorCode jacobian(DMDALocalInfo* info, PetscScalar** psi, Mat J, Mat, void* user) {
+/// The local Jacobian (P held fixed): exact for a fixed pressure, and the preconditioner
+/// of the matrix-free operator when P follows the particle number.
+PetscErrorCode jacobian(DMDALocalInfo* info, PetscScalar** psi, Mat op, Mat J, void* user) {
   const auto& ctx = *static_cast<Context*>(user);
   const auto& p = *ctx.problem;
   const bool px = p.walls[0] == WallKind::periodic, py = p.walls[1] == WallKind::periodic;
@@ -126,6 +136,10 @@ PetscErrorCode jacobian(DMDALocalInfo* info, PetscScalar** psi, Mat J, Mat, void
     }
   PetscCall(MatAssemblyBegin(J, MAT_FINAL_ASSEMBLY));
   PetscCall(MatAssemblyEnd(J, MAT_FINAL_ASSEMBLY));
+  if (op != J) {
+    PetscCall(MatAssemblyBegin(op, MAT_FINAL_ASSEMBLY));
+    PetscCall(MatAssemblyEnd(op, MAT_FINAL_ASSEMBLY));
+  }
   return 0;
 }
 
@@ -187,7 +201,7 @@ BaseStateProblem BaseStateProblem::from_case(const Case& c) {
 }
 
 BaseState solve_base_state(const BaseStateProblem& problem, int nx, int ny) {
-  Context ctx{&problem, 1.0, 1.0, problem.Lx / nx, problem.Ly / ny, nx, ny};
+  Context ctx{&problem, 1.0, 1.0, problem.Lx / nx, problem.Ly / ny, nx, ny, true};
   const auto boundary = [](WallKind w) { return w == WallKind::periodic ? DM_BOUNDARY_PERIODIC : DM_BOUNDARY_NONE; };
   DM da = nullptr;
   check(DMDACreate2d(PETSC_COMM_WORLD, boundary(problem.walls[0]), boundary(problem.walls[1]), DMDA_STENCIL_STAR,
@@ -201,14 +215,17 @@ BaseState solve_base_state(const BaseStateProblem& problem, int nx, int ny) {
   check(SNESSetDM(snes, da), "SNESSetDM");
   check(DMDASNESSetFunctionLocal(da, INSERT_VALUES, reinterpret_cast<DMDASNESFunction>(residual), &ctx), "residual");
   check(DMDASNESSetJacobianLocal(da, reinterpret_cast<DMDASNESJacobian>(jacobian), &ctx), "jacobian");
-  check(SNESSetTolerances(snes, 1e-13, 1e-11, 1e-14, 50, 10000), "SNESSetTolerances");
+  // The pressure couples every cell (a rank-one term): Newton on the exact operator applied
+  // matrix-free, preconditioned by the assembled local Jacobian.
+  check(SNESSetUseMatrixFree(snes, PETSC_TRUE, PETSC_FALSE), "SNESSetUseMatrixFree");
+  check(SNESSetTolerances(snes, 1e-13, 1e-11, 1e-14, 100, 10000), "SNESSetTolerances");
   {
     KSP ksp = nullptr;
     PC pc = nullptr;
     check(SNESGetKSP(snes, &ksp), "SNESGetKSP");
     check(KSPGetPC(ksp, &pc), "KSPGetPC");
     check(PCSetType(pc, PCGAMG), "PCSetType");  // multigrid: cost about linear in cells
-    check(KSPSetTolerances(ksp, 1e-12, 1e-14, PETSC_DEFAULT, 500), "KSPSetTolerances");
+    check(KSPSetTolerances(ksp, 1e-10, 1e-14, PETSC_DEFAULT, 500), "KSPSetTolerances");
   }
   check(SNESSetFromOptions(snes), "SNESSetFromOptions");
 
@@ -223,61 +240,42 @@ BaseState solve_base_state(const BaseStateProblem& problem, int nx, int ny) {
 
   BaseState state;
   auto solve_at_scale = [&](double scale) {
-    // Newton in psi at fixed P, secant in P for the particle number.
     ctx.scale = scale;
-    double P_old = ctx.P, g_old = 0;
-    for (int k = 0; k < 60; ++k) {
-      check(SNESSolve(snes, nullptr, psi), "SNESSolve");
-      SNESConvergedReason reason;
-      check(SNESGetConvergedReason(snes, &reason), "SNESGetConvergedReason");
-      PetscInt its = 0, lits = 0;
-      SNESGetIterationNumber(snes, &its);
-      SNESGetLinearSolveIterations(snes, &lits);
-      state.newton_iterations += static_cast<int>(its), state.linear_iterations += static_cast<int>(lits);
-      if (reason <= 0) return false;
-      ++state.pressure_iterations;
-      const double m = mean_inverse_temperature(psi, ctx, problem), g = ctx.P * m - 1.0;
-      state.mass_residual = g;
-      // The constraint is met to the accuracy of the Newton solve (relative 1e-11).
-      if (std::abs(g) < 1e-11) return true;
-      double P_next = 1.0 / m;  // fixed point, then secant
-      if (k > 0 && g != g_old) P_next = ctx.P - g * (ctx.P - P_old) / (g - g_old);
-      if (!(P_next > 0) || !std::isfinite(P_next)) return false;
-      if (std::abs(P_next - ctx.P) < 1e-14 * ctx.P) return std::abs(g) < 1e-9;
-      P_old = ctx.P, g_old = g, ctx.P = P_next;
-    }
-    return false;
+    check(SNESSolve(snes, nullptr, psi), "SNESSolve");
+    SNESConvergedReason reason;
+    check(SNESGetConvergedReason(snes, &reason), "SNESGetConvergedReason");
+    PetscInt its = 0, lits = 0;
+    SNESGetIterationNumber(snes, &its);
+    SNESGetLinearSolveIterations(snes, &lits);
+    state.newton_iterations += static_cast<int>(its), state.linear_iterations += static_cast<int>(lits);
+    return reason > 0;
   };
 
-  check(VecCopy(psi, last), "VecCopy");
-  double last_P = ctx.P;
   if (!solve_at_scale(1.0)) {
     // Continuation in the strength of the dissipation, from the elastic problem up.
     check(VecSet(psi, std::pow(T_guess / thermal, 1.5)), "VecSet");
-    ctx.P = 1.0;
     if (!solve_at_scale(0.0)) throw RuntimeFailure("base state: even the elastic problem did not converge");
     double reached = 0, step = 0.25;
     check(VecCopy(psi, last), "VecCopy");
-    last_P = ctx.P;
     while (reached < 1.0) {
       const double next = std::min(1.0, reached + step);
       if (solve_at_scale(next)) {
         reached = next, ++state.continuation_steps;
         check(VecCopy(psi, last), "VecCopy");
-        last_P = ctx.P;
         step *= 1.5;
       } else {
         check(VecCopy(last, psi), "VecCopy");
-        ctx.P = last_P;
         step *= 0.5;
         if (step < 1e-4)
           throw RuntimeFailure(fmt::format(
               "no hydrostatic base state: continuation in the dissipation stalled at {:.4g} of its full strength "
-              "(P~ = {:.6g}; source C = {:.6g}, wall loss W = {:.6g}, L = {:.6g} lambda): past the fold of this "
-              "Bratu-like problem", reached, last_P, problem.source, problem.wall_loss, problem.Lx));
+              "(source C = {:.6g}, wall loss W = {:.6g}, L = {:.6g} lambda): past the fold of this Bratu-like problem",
+              reached, problem.source, problem.wall_loss, problem.Lx));
       }
     }
   }
+  state.P = 1.0 / mean_inverse_temperature(psi, ctx, problem);
+  state.mass_residual = state.P * mean_inverse_temperature(psi, ctx, problem) - 1.0;
 
   // Gather the solution, in natural order, on every rank.
   Vec natural = nullptr, all = nullptr;
@@ -290,7 +288,7 @@ BaseState solve_base_state(const BaseStateProblem& problem, int nx, int ny) {
   check(VecScatterEnd(scatter, natural, all, INSERT_VALUES, SCATTER_FORWARD), "VecScatterEnd");
   const PetscScalar* x = nullptr;
   check(VecGetArrayRead(all, &x), "VecGetArrayRead");
-  state.nx = nx, state.ny = ny, state.Lx = problem.Lx, state.Ly = problem.Ly, state.P = ctx.P;
+  state.nx = nx, state.ny = ny, state.Lx = problem.Lx, state.Ly = problem.Ly;
   state.T.resize(static_cast<std::size_t>(nx) * ny);
   for (std::size_t k = 0; k < state.T.size(); ++k) state.T[k] = std::pow(std::max(x[k], kTiny), 2.0 / 3.0);
   check(VecRestoreArrayRead(all, &x), "VecRestoreArrayRead");
@@ -305,7 +303,7 @@ BaseState solve_base_state(const BaseStateProblem& problem, int nx, int ny) {
 }
 
 double jacobian_error(const BaseStateProblem& problem, int nx, int ny, double psi_value, double P) {
-  Context ctx{&problem, P, 1.0, problem.Lx / nx, problem.Ly / ny, nx, ny};
+  Context ctx{&problem, P, 1.0, problem.Lx / nx, problem.Ly / ny, nx, ny, false};
   const auto boundary = [](WallKind w) { return w == WallKind::periodic ? DM_BOUNDARY_PERIODIC : DM_BOUNDARY_NONE; };
   DM da = nullptr;
   check(DMDACreate2d(PETSC_COMM_WORLD, boundary(problem.walls[0]), boundary(problem.walls[1]), DMDA_STENCIL_STAR,
@@ -344,7 +342,7 @@ BaseState solve_base_state_1d(const BaseStateProblem& problem, int ny) {
       (problem.walls[0] == WallKind::inelastic && problem.wall_loss != 0.0))
     throw InputError("the 1D base state needs thermal walls at bottom and top and sidewalls that lose no energy "
                      "(elastic, periodic, or inelastic with alpha_w = 1)");
-  Context ctx{&problem, 1.0, 1.0, problem.Lx, problem.Ly / ny, 1, ny};
+  Context ctx{&problem, 1.0, 1.0, problem.Lx, problem.Ly / ny, 1, ny, false};
   SUNContext sun = nullptr;
   if (SUNContext_Create(nullptr, &sun) != 0) throw RuntimeFailure("SUNDIALS: cannot create a context");
   const sunindextype n = ny + 1;

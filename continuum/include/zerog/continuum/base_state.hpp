@@ -31,12 +31,14 @@ struct BaseState {
   double Lx = 1, Ly = 1;
   std::vector<double> T;  ///< T~ at cell centres, row-major [ny][nx]
   double P = 1;           ///< P~
-  int newton_iterations = 0, linear_iterations = 0, pressure_iterations = 0;
+  int newton_iterations = 0, linear_iterations = 0;
   int continuation_steps = 0;
   double mass_residual = 0;  ///< P~ <1/T~> - 1
 };
 
-/// 2D finite volumes on a PETSc DMDA over PETSC_COMM_WORLD, SNES options prefix base_.
+/// 2D finite volumes on a PETSc DMDA over PETSC_COMM_WORLD, SNES options prefix base_;
+/// the pressure follows the particle number inside the residual (Newton matrix-free on
+/// the exact operator, preconditioned by the local Jacobian).
 /// Throws RuntimeFailure (with the last parameters reached) when no solution is found.
 BaseState solve_base_state(const BaseStateProblem& problem, int nx, int ny);
 
