@@ -39,13 +39,15 @@ struct WallTerm {
   double flux = 0, d_cell = 0, d_inner = 0;
 };
 
-WallTerm wall_term(const Context& ctx, int wall, double c, double inner, bool has_inner, double h, double length) {
+WallTerm wall_term(const Context& ctx, int wall, double c, double inner, bool has_inner, double h, double length,
+                   double along) {
   const auto& p = *ctx.problem;
   WallTerm t;
+  if (p.wall_forcing && p.walls[wall / 2] != WallKind::periodic) t.flux += p.wall_forcing(wall, along) * length;
   switch (p.walls[wall / 2]) {
     case WallKind::thermal: {
       const double psi_wall = std::pow(p.wall_temperature[wall], 1.5);
-      t.flux = (psi_wall - c) / (0.5 * h) * length;
+      t.flux += (psi_wall - c) / (0.5 * h) * length;
       t.d_cell = -length / (0.5 * h);
       break;
     }
@@ -53,7 +55,7 @@ WallTerm wall_term(const Context& ctx, int wall, double c, double inner, bool ha
       // d_n psi = (3/2) sqrt(T) d_n T = -(3/2) W P psi_wall^(1/3), psi_wall extrapolated.
       const double psi_wall = has_inner ? std::max(1.5 * c - 0.5 * inner, kTiny) : std::max(c, kTiny);
       const double k = -1.5 * ctx.scale * p.wall_loss * ctx.P * length;
-      t.flux = k * std::cbrt(psi_wall);
+      t.flux += k * std::cbrt(psi_wall);
       const double d = k / 3.0 * std::pow(psi_wall, -2.0 / 3.0);
       t.d_cell = has_inner ? 1.5 * d : d;
       t.d_inner = has_inner ? -0.5 * d : 0.0;
@@ -80,17 +82,18 @@ PetscErrorCode residual(DMDALocalInfo* info, PetscScalar** psi, PetscScalar** F,
   const double a = ctx.scale * p.source * ctx.P * ctx.P * ctx.hx * ctx.hy;
   for (PetscInt j = info->ys; j < info->ys + info->ym; ++j)
     for (PetscInt i = info->xs; i < info->xs + info->xm; ++i) {
-      const double c = psi[j][i];
+      const double c = psi[j][i], xc = (i + 0.5) * ctx.hx, yc = (j + 0.5) * ctx.hy;
       double sum = 0;
       if (i > 0 || px) sum += (psi[j][i - 1] - c) / ctx.hx * ctx.hy;
-      else sum += wall_term(ctx, 0, c, ctx.nx > 1 ? psi[j][i + 1] : c, ctx.nx > 1, ctx.hx, ctx.hy).flux;
+      else sum += wall_term(ctx, 0, c, ctx.nx > 1 ? psi[j][i + 1] : c, ctx.nx > 1, ctx.hx, ctx.hy, yc).flux;
       if (i < ctx.nx - 1 || px) sum += (psi[j][i + 1] - c) / ctx.hx * ctx.hy;
-      else sum += wall_term(ctx, 1, c, ctx.nx > 1 ? psi[j][i - 1] : c, ctx.nx > 1, ctx.hx, ctx.hy).flux;
+      else sum += wall_term(ctx, 1, c, ctx.nx > 1 ? psi[j][i - 1] : c, ctx.nx > 1, ctx.hx, ctx.hy, yc).flux;
       if (j > 0 || py) sum += (psi[j - 1][i] - c) / ctx.hy * ctx.hx;
-      else sum += wall_term(ctx, 2, c, ctx.ny > 1 ? psi[j + 1][i] : c, ctx.ny > 1, ctx.hy, ctx.hx).flux;
+      else sum += wall_term(ctx, 2, c, ctx.ny > 1 ? psi[j + 1][i] : c, ctx.ny > 1, ctx.hy, ctx.hx, xc).flux;
       if (j < ctx.ny - 1 || py) sum += (psi[j + 1][i] - c) / ctx.hy * ctx.hx;
-      else sum += wall_term(ctx, 3, c, ctx.ny > 1 ? psi[j - 1][i] : c, ctx.ny > 1, ctx.hy, ctx.hx).flux;
+      else sum += wall_term(ctx, 3, c, ctx.ny > 1 ? psi[j - 1][i] : c, ctx.ny > 1, ctx.hy, ctx.hx, xc).flux;
       F[j][i] = (2.0 / 3.0) * sum - a / std::cbrt(std::max(c, kTiny));
+      if (p.forcing) F[j][i] -= ctx.hx * ctx.hy * p.forcing(xc, yc);
     }
   return 0;
 }
@@ -117,13 +120,13 @@ PetscErrorCode jacobian(DMDALocalInfo* info, PetscScalar** psi, Mat op, Mat J, v
         if (t.d_inner != 0.0) v[inner_column] += t.d_inner, used[inner_column] = true;
       };
       if (i > 0 || px) add_face(1, ctx.hy / ctx.hx);
-      else add_wall(wall_term(ctx, 0, c, ctx.nx > 1 ? psi[j][i + 1] : c, ctx.nx > 1, ctx.hx, ctx.hy), 2);
+      else add_wall(wall_term(ctx, 0, c, ctx.nx > 1 ? psi[j][i + 1] : c, ctx.nx > 1, ctx.hx, ctx.hy, 0), 2);
       if (i < ctx.nx - 1 || px) add_face(2, ctx.hy / ctx.hx);
-      else add_wall(wall_term(ctx, 1, c, ctx.nx > 1 ? psi[j][i - 1] : c, ctx.nx > 1, ctx.hx, ctx.hy), 1);
+      else add_wall(wall_term(ctx, 1, c, ctx.nx > 1 ? psi[j][i - 1] : c, ctx.nx > 1, ctx.hx, ctx.hy, 0), 1);
       if (j > 0 || py) add_face(3, ctx.hx / ctx.hy);
-      else add_wall(wall_term(ctx, 2, c, ctx.ny > 1 ? psi[j + 1][i] : c, ctx.ny > 1, ctx.hy, ctx.hx), 4);
+      else add_wall(wall_term(ctx, 2, c, ctx.ny > 1 ? psi[j + 1][i] : c, ctx.ny > 1, ctx.hy, ctx.hx, 0), 4);
       if (j < ctx.ny - 1 || py) add_face(4, ctx.hx / ctx.hy);
-      else add_wall(wall_term(ctx, 3, c, ctx.ny > 1 ? psi[j - 1][i] : c, ctx.ny > 1, ctx.hy, ctx.hx), 3);
+      else add_wall(wall_term(ctx, 3, c, ctx.ny > 1 ? psi[j - 1][i] : c, ctx.ny > 1, ctx.hy, ctx.hx, 0), 3);
       int n = 0;
       double values[5];
       for (int k = 0; k < 5; ++k) {
@@ -170,9 +173,9 @@ int column_residual(N_Vector u, N_Vector f, void* user) {
     const double c = x[j];
     double sum = 0;
     if (j > 0) sum += (x[j - 1] - c) / ctx.hy;
-    else sum += wall_term(ctx, 2, c, n > 1 ? x[1] : c, n > 1, ctx.hy, 1.0).flux;
+    else sum += wall_term(ctx, 2, c, n > 1 ? x[1] : c, n > 1, ctx.hy, 1.0, 0.5 * ctx.hx).flux;
     if (j < n - 1) sum += (x[j + 1] - c) / ctx.hy;
-    else sum += wall_term(ctx, 3, c, n > 1 ? x[n - 2] : c, n > 1, ctx.hy, 1.0).flux;
+    else sum += wall_term(ctx, 3, c, n > 1 ? x[n - 2] : c, n > 1, ctx.hy, 1.0, 0.5 * ctx.hx).flux;
     F[j] = (2.0 / 3.0) * sum - a / std::cbrt(std::max(c, kTiny));
     mean += std::pow(std::max(c, kTiny), -2.0 / 3.0) / n;
   }
@@ -201,7 +204,8 @@ BaseStateProblem BaseStateProblem::from_case(const Case& c) {
 }
 
 BaseState solve_base_state(const BaseStateProblem& problem, int nx, int ny) {
-  Context ctx{&problem, 1.0, 1.0, problem.Lx / nx, problem.Ly / ny, nx, ny, true};
+  Context ctx{&problem, problem.fixed_pressure.value_or(1.0), 1.0, problem.Lx / nx, problem.Ly / ny, nx, ny,
+              !problem.fixed_pressure.has_value()};
   const auto boundary = [](WallKind w) { return w == WallKind::periodic ? DM_BOUNDARY_PERIODIC : DM_BOUNDARY_NONE; };
   DM da = nullptr;
   check(DMDACreate2d(PETSC_COMM_WORLD, boundary(problem.walls[0]), boundary(problem.walls[1]), DMDA_STENCIL_STAR,
@@ -217,7 +221,7 @@ BaseState solve_base_state(const BaseStateProblem& problem, int nx, int ny) {
   check(DMDASNESSetJacobianLocal(da, reinterpret_cast<DMDASNESJacobian>(jacobian), &ctx), "jacobian");
   // The pressure couples every cell (a rank-one term): Newton on the exact operator applied
   // matrix-free, preconditioned by the assembled local Jacobian.
-  check(SNESSetUseMatrixFree(snes, PETSC_TRUE, PETSC_FALSE), "SNESSetUseMatrixFree");
+  if (ctx.coupled) check(SNESSetUseMatrixFree(snes, PETSC_TRUE, PETSC_FALSE), "SNESSetUseMatrixFree");
   check(SNESSetTolerances(snes, 1e-13, 1e-11, 1e-14, 100, 10000), "SNESSetTolerances");
   {
     KSP ksp = nullptr;
@@ -274,7 +278,7 @@ BaseState solve_base_state(const BaseStateProblem& problem, int nx, int ny) {
       }
     }
   }
-  state.P = 1.0 / mean_inverse_temperature(psi, ctx, problem);
+  state.P = ctx.coupled ? 1.0 / mean_inverse_temperature(psi, ctx, problem) : ctx.P;
   state.mass_residual = state.P * mean_inverse_temperature(psi, ctx, problem) - 1.0;
 
   // Gather the solution, in natural order, on every rank.

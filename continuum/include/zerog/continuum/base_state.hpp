@@ -8,6 +8,8 @@
 // W = (1 - alpha_w^2) / (4 sqrt(2 pi) (kappa* - mu*))), no flux at elastic walls, and
 // periodic pairs glued.
 #include <array>
+#include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -21,6 +23,14 @@ struct BaseStateProblem {
   std::array<double, 4> wall_temperature{1, 1, 1, 1};  ///< left, right, bottom, top (T0)
   double source = 0;     ///< C
   double wall_loss = 0;  ///< W
+
+  /// Verification by manufactured solutions: a fixed pressure instead of the particle
+  /// number, a forcing f(X, Y) added to the equation ((2/3) lap psi - C P^2 psi^(-1/3) = f)
+  /// and g(wall, s) added to the outward normal derivative of psi at a wall (s the
+  /// coordinate along it). Empty in physical runs.
+  std::optional<double> fixed_pressure;
+  std::function<double(double, double)> forcing;
+  std::function<double(int, double)> wall_forcing;
 
   /// Throws RuntimeFailure where kappa* - mu* <= 0 (no base state exists there).
   static BaseStateProblem from_case(const Case& c);
