@@ -12,11 +12,13 @@ namespace zerog::app {
 
 Action add_plot(CLI::App& app) {
   auto* command = app.add_subcommand("plot", "Draw the figures (PNG, in DIR/plots) for an output folder");
-  auto folder = std::make_shared<std::string>();
+  auto folder = std::make_shared<std::string>(), run = std::make_shared<std::string>();
   command->add_option("dir", *folder, "Output folder of a zerog command")->required();
+  command->add_option("--particles", *run, "A particle run folder to overlay on a base state (DIR from zerog basestate)");
   return [=] {
     namespace fs = std::filesystem;
     if (!fs::is_directory(*folder)) throw InputError(fmt::format("{}: no such output folder", *folder));
+    if (!run->empty() && !fs::is_directory(*run)) throw InputError(fmt::format("--particles {}: no such folder", *run));
     const char* from_env = std::getenv("ZEROG_SCRIPTS_DIR");
     const fs::path script = fs::path(from_env ? from_env : ZEROG_SCRIPTS_DIR) / "zerog_plot.py";
     if (!fs::exists(script)) throw RuntimeFailure(fmt::format("plot script {} is missing", script.string()));
@@ -24,7 +26,8 @@ Action add_plot(CLI::App& app) {
     const std::string python = fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
     const pid_t child = fork();
     if (child == 0) {
-      execlp(python.c_str(), python.c_str(), script.c_str(), folder->c_str(), static_cast<char*>(nullptr));
+      if (run->empty()) execlp(python.c_str(), python.c_str(), script.c_str(), folder->c_str(), static_cast<char*>(nullptr));
+      else execlp(python.c_str(), python.c_str(), script.c_str(), folder->c_str(), run->c_str(), static_cast<char*>(nullptr));
       _exit(127);
     }
     int status = 0;

@@ -6,6 +6,8 @@ Looks at what the folder holds and draws what fits into DIR/plots/*.png:
   fields.h5          ->  temperature.png (T with streamlines of the mass flux, cells and
                          flow centres), vorticity.png, density.png, profiles.png
   basestate.h5       ->  basestate_T.png, basestate_n.png, basestate_profiles.png
+With a particle run folder as a second argument (zerog plot DIR --particles RUN), also
+  basestate_vs_particles.png: T and n profiles of both, particles with error bars.
 """
 import json
 import os
@@ -148,9 +150,31 @@ def plot_fields(folder, source="fields.h5", prefix=""):
     save(fig, folder, prefix + "profiles.png")
 
 
+def plot_overlay(folder, run):
+    import numpy as np
+
+    cg, cf, cu, cparams = load_fields(os.path.join(folder, "basestate.h5"))
+    pg, pf, pu, pparams = load_fields(os.path.join(run, "fields.h5"))
+    fig, axes = plt.subplots(2, 2, figsize=(11, 8))
+    for row, name in enumerate(["T", "n"]):
+        for col, (mean_axis, coord, label) in enumerate([(1, "y_lambda", "y"), (0, "x_lambda", "x")]):
+            ax = axes[row][col]
+            ax.plot(cg[coord], np.nanmean(cf[name], axis=mean_axis), "-", color="k", label="Navier-Stokes base state")
+            value, error = pf[name], pf[name + "_err"]
+            count = value.shape[mean_axis]
+            ax.errorbar(pg[coord], np.nanmean(value, axis=mean_axis),
+                        yerr=np.sqrt(np.nansum(error ** 2, axis=mean_axis)) / count, fmt="o", ms=3,
+                        capsize=2, color="C3", label="particles")
+            ax.set_xlabel(f"${label}/\\lambda$")
+            ax.set_ylabel(f"{name} [{cu[name]}] (mean over the other axis)")
+            ax.legend(fontsize=8)
+    fig.suptitle("continuum: " + title_of(cparams, None) + "\nparticles: " + title_of(pparams, None), fontsize=9)
+    save(fig, folder, "basestate_vs_particles.png")
+
+
 def main():
-    if len(sys.argv) != 2:
-        print("usage: zerog_plot.py DIR", file=sys.stderr)
+    if len(sys.argv) not in (2, 3):
+        print("usage: zerog_plot.py DIR [PARTICLE_RUN_DIR]", file=sys.stderr)
         return 2
     folder = sys.argv[1]
     drawn = 0
@@ -163,6 +187,12 @@ def main():
     if os.path.exists(os.path.join(folder, "basestate.h5")):
         plot_fields(folder, "basestate.h5", "basestate_")
         drawn += 1
+    if len(sys.argv) == 3:
+        run = sys.argv[2]
+        if not (os.path.exists(os.path.join(folder, "basestate.h5")) and os.path.exists(os.path.join(run, "fields.h5"))):
+            print(f"zerog plot: error: --particles {run}: needs DIR/basestate.h5 and {run}/fields.h5", file=sys.stderr)
+            return 2
+        plot_overlay(folder, run)
     if drawn == 0:
         print(f"zerog plot: error: {folder}: nothing to plot (no coefficients.json, fields.h5, basestate.h5)",
               file=sys.stderr)
