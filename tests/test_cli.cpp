@@ -263,6 +263,31 @@ TEST(Simulate, NoiseOnlyRunReportsNoCellsAndPlots) {
     EXPECT_TRUE(fs::exists(out / "plots" / png)) << png;
 }
 
+TEST(Basestate, WritesTheSummaryAndFields) {
+  const fs::path out = fs::temp_directory_path() / "zerog_cli_basestate";
+  fs::remove_all(out);
+  const auto r = run("basestate " + write_case("bs.toml", kValid).string() + " --set continuum.grid=[32,32] --out " + out.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto s = read_summary(out);
+  for (const char* key : {"P_tilde", "T_min", "T_max", "T_center", "newton_iterations", "linear_iterations", "wall_seconds", "grid"})
+    EXPECT_TRUE(s.contains(key)) << key;
+  EXPECT_LT(std::abs(s["mass_residual"].get<double>()), 1e-10);
+  EXPECT_TRUE(fs::exists(out / "basestate.h5") && fs::exists(out / "basestate.xmf") && fs::exists(out / "basestate_bins.h5"));
+}
+
+TEST(Basestate, NoSolutionIsAFailureWithTheReason) {
+  // Past the fold (a large, strongly dissipative box) and where kappa* - mu* <= 0.
+  auto r = run("basestate " + write_case("fold.toml", kValid).string() +
+               " --set physics.L_over_lambda=200 --set physics.alpha=0.5 --set physics.alpha_w=0 --set continuum.grid=[24,24]"
+               " --overwrite --out " + (fs::temp_directory_path() / "zerog_cli_fold").string());
+  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_NE(r.output.find("no hydrostatic base state found"), std::string::npos) << r.output;
+  r = run("basestate " + write_case("singular.toml", kValid).string() + " --set physics.alpha=0.3 --overwrite --out " +
+          (fs::temp_directory_path() / "zerog_cli_singular").string());
+  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_NE(r.output.find("kappa* - mu*"), std::string::npos) << r.output;
+}
+
 TEST(Simulate, CheckpointOfAnotherCaseIsNotResumed) {
   const fs::path out = fs::temp_directory_path() / "zerog_cli_foreign";
   fs::remove_all(out);

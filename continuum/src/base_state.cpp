@@ -28,6 +28,10 @@ struct Context {
   double hx = 1, hy = 1;
   PetscInt nx = 1, ny = 1;
   bool coupled = false;  // P from the particle number, P = 1 / <psi^(-2/3)>, at every evaluation
+  // With the coupling, the Jacobian is the local one plus u w^T: u = dF/dP, w = dP/dpsi.
+  DM da = nullptr;
+  Mat local = nullptr;
+  Vec u = nullptr, w = nullptr;
 };
 
 constexpr double kTiny = 1e-300;
@@ -139,11 +143,68 @@ PetscErrorCode jacobian(DMDALocalInfo* info, PetscScalar** psi, Mat op, Mat J, v
     }
   PetscCall(MatAssemblyBegin(J, MAT_FINAL_ASSEMBLY));
   PetscCall(MatAssemblyEnd(J, MAT_FINAL_ASSEMBLY));
+  if (ctx.coupled && ctx.u) {
+    PetscScalar **u = nullptr, **w = nullptr;
+    PetscCall(DMDAVecGetArray(ctx.da, ctx.u, &u));
+    PetscCall(DMDAVecGetArray(ctx.da, ctx.w, &w));
+    const double area = ctx.hx * ctx.hy, box = p.Lx * p.Ly;
+    for (PetscInt j = info->ys; j < info->ys + info->ym; ++j)
+      for (PetscInt i = info->xs; i < info->xs + info->xm; ++i) {
+        const double c = std::max(psi[j][i], kTiny);
+        double dF = -2.0 * ctx.scale * p.source * ctx.P * area / std::cbrt(c);
+        // Inelastic walls: their flux is proportional to P.
+        auto wall = [&](int index, double inner, bool has_inner, double length) {
+          if (p.walls[index / 2] != WallKind::inelastic) return;
+          const double psi_wall = has_inner ? std::max(1.5 * c - 0.5 * inner, kTiny) : c;
+          dF += (2.0 / 3.0) * (-1.5 * ctx.scale * p.wall_loss * length) * std::cbrt(psi_wall);
+        };
+        if (i == 0 && !px) wall(0, ctx.nx > 1 ? psi[j][i + 1] : c, ctx.nx > 1, ctx.hy);
+        if (i == ctx.nx - 1 && !px) wall(1, ctx.nx > 1 ? psi[j][i - 1] : c, ctx.nx > 1, ctx.hy);
+        if (j == 0 && !py) wall(2, ctx.ny > 1 ? psi[j + 1][i] : c, ctx.ny > 1, ctx.hx);
+        if (j == ctx.ny - 1 && !py) wall(3, ctx.ny > 1 ? psi[j - 1][i] : c, ctx.ny > 1, ctx.hx);
+        u[j][i] = dF;
+        w[j][i] = (2.0 / 3.0) * ctx.P * ctx.P * area / box * std::pow(c, -5.0 / 3.0);
+      }
+    PetscCall(DMDAVecRestoreArray(ctx.da, ctx.u, &u));
+    PetscCall(DMDAVecRestoreArray(ctx.da, ctx.w, &w));
+  }
   if (op != J) {
     PetscCall(MatAssemblyBegin(op, MAT_FINAL_ASSEMBLY));
     PetscCall(MatAssemblyEnd(op, MAT_FINAL_ASSEMBLY));
   }
   return 0;
+}
+
+/// The exact Jacobian of the coupled problem: y = J_local x + u (w . x).
+PetscErrorCode coupled_mult(Mat shell, Vec x, Vec y) {
+  Context* ctx = nullptr;
+  PetscCall(MatShellGetContext(shell, &ctx));
+  PetscCall(MatMult(ctx->local, x, y));
+  PetscScalar dot = 0;
+  PetscCall(VecDot(ctx->w, x, &dot));
+  PetscCall(VecAXPY(y, dot, ctx->u));
+  return 0;
+}
+
+/// Sets up the exact coupled Jacobian (a shell around the assembled local one, which is
+/// also the preconditioner) on `snes`.
+void use_coupled_jacobian(SNES snes, DM da, Context& ctx, Mat& shell) {
+  check(DMCreateMatrix(da, &ctx.local), "DMCreateMatrix");
+  check(DMCreateGlobalVector(da, &ctx.u), "DMCreateGlobalVector");
+  check(VecDuplicate(ctx.u, &ctx.w), "VecDuplicate");
+  PetscInt m = 0, n = 0, M = 0, N = 0;
+  check(MatGetLocalSize(ctx.local, &m, &n), "MatGetLocalSize");
+  check(MatGetSize(ctx.local, &M, &N), "MatGetSize");
+  check(MatCreateShell(PETSC_COMM_WORLD, m, n, M, N, &ctx, &shell), "MatCreateShell");
+  check(MatShellSetOperation(shell, MATOP_MULT, reinterpret_cast<void (*)(void)>(coupled_mult)), "MatShellSetOperation");
+  check(SNESSetJacobian(snes, shell, ctx.local, nullptr, nullptr), "SNESSetJacobian");
+}
+
+void release_coupled_jacobian(Context& ctx, Mat& shell) {
+  MatDestroy(&shell);
+  MatDestroy(&ctx.local);
+  VecDestroy(&ctx.u);
+  VecDestroy(&ctx.w);
 }
 
 /// P <psi^(-2/3)> over the box (the particle-number constraint is this = 1).
@@ -219,9 +280,11 @@ BaseState solve_base_state(const BaseStateProblem& problem, int nx, int ny) {
   check(SNESSetDM(snes, da), "SNESSetDM");
   check(DMDASNESSetFunctionLocal(da, INSERT_VALUES, reinterpret_cast<DMDASNESFunction>(residual), &ctx), "residual");
   check(DMDASNESSetJacobianLocal(da, reinterpret_cast<DMDASNESJacobian>(jacobian), &ctx), "jacobian");
-  // The pressure couples every cell (a rank-one term): Newton on the exact operator applied
-  // matrix-free, preconditioned by the assembled local Jacobian.
-  if (ctx.coupled) check(SNESSetUseMatrixFree(snes, PETSC_TRUE, PETSC_FALSE), "SNESSetUseMatrixFree");
+  // The pressure couples every cell (a rank-one term): Newton on the exact Jacobian, a
+  // shell around the assembled local one, which preconditions it.
+  ctx.da = da;
+  Mat shell = nullptr;
+  if (ctx.coupled) use_coupled_jacobian(snes, da, ctx, shell);
   check(SNESSetTolerances(snes, 1e-13, 1e-11, 1e-14, 100, 10000), "SNESSetTolerances");
   {
     KSP ksp = nullptr;
@@ -272,8 +335,9 @@ BaseState solve_base_state(const BaseStateProblem& problem, int nx, int ny) {
         step *= 0.5;
         if (step < 1e-4)
           throw RuntimeFailure(fmt::format(
-              "no hydrostatic base state: continuation in the dissipation stalled at {:.4g} of its full strength "
-              "(source C = {:.6g}, wall loss W = {:.6g}, L = {:.6g} lambda): past the fold of this Bratu-like problem",
+              "no hydrostatic base state found: continuation in the dissipation stalled at {:.4g} of its full "
+              "strength (source C = {:.6g}, wall loss W = {:.6g}, L = {:.6g} lambda); this Bratu-like problem has a "
+              "fold there (the stall point scales as 1 / (C L^2)) or the solver lost the branch",
               reached, problem.source, problem.wall_loss, problem.Lx));
       }
     }
@@ -302,6 +366,7 @@ BaseState solve_base_state(const BaseStateProblem& problem, int nx, int ny) {
   VecDestroy(&last);
   VecDestroy(&psi);
   SNESDestroy(&snes);
+  release_coupled_jacobian(ctx, shell);
   DMDestroy(&da);
   return state;
 }
@@ -313,32 +378,59 @@ double jacobian_error(const BaseStateProblem& problem, int nx, int ny, double ps
   check(DMDACreate2d(PETSC_COMM_WORLD, boundary(problem.walls[0]), boundary(problem.walls[1]), DMDA_STENCIL_STAR,
                      nx, ny, PETSC_DECIDE, PETSC_DECIDE, 1, 1, nullptr, nullptr, &da), "DMDACreate2d");
   check(DMSetUp(da), "DMSetUp");
+  ctx.da = da;
   SNES snes = nullptr;
   check(SNESCreate(PETSC_COMM_WORLD, &snes), "SNESCreate");
   check(SNESSetDM(snes, da), "SNESSetDM");
   check(DMDASNESSetFunctionLocal(da, INSERT_VALUES, reinterpret_cast<DMDASNESFunction>(residual), &ctx), "residual");
   check(DMDASNESSetJacobianLocal(da, reinterpret_cast<DMDASNESJacobian>(jacobian), &ctx), "jacobian");
-  Vec x = nullptr, r = nullptr;
+  Vec x = nullptr, r = nullptr, v = nullptr, Jv = nullptr, shifted = nullptr, r2 = nullptr;
   check(DMCreateGlobalVector(da, &x), "DMCreateGlobalVector");
-  check(VecDuplicate(x, &r), "VecDuplicate");
-  // A non-uniform state, so every term of the Jacobian is exercised.
+  for (Vec* y : {&r, &v, &Jv, &shifted, &r2}) check(VecDuplicate(x, y), "VecDuplicate");
+  // A non-uniform state and direction, so every term of the Jacobian is exercised.
   PetscInt start = 0, end = 0;
   check(VecGetOwnershipRange(x, &start, &end), "VecGetOwnershipRange");
-  for (PetscInt k = start; k < end; ++k) check(VecSetValue(x, k, psi_value * (1.0 + 0.3 * std::sin(0.7 * k)), INSERT_VALUES), "VecSetValue");
-  check(VecAssemblyBegin(x), "VecAssemblyBegin");
-  check(VecAssemblyEnd(x), "VecAssemblyEnd");
+  for (PetscInt k = start; k < end; ++k) {
+    check(VecSetValue(x, k, psi_value * (1.0 + 0.3 * std::sin(0.7 * k)), INSERT_VALUES), "VecSetValue");
+    check(VecSetValue(v, k, std::cos(1.3 * k), INSERT_VALUES), "VecSetValue");
+  }
+  for (Vec y : {x, v}) check(VecAssemblyBegin(y), "VecAssemblyBegin"), check(VecAssemblyEnd(y), "VecAssemblyEnd");
+  // Fixed pressure: the assembled Jacobian against PETSc's finite-difference one.
   Mat J = nullptr, Jfd = nullptr;
   check(DMCreateMatrix(da, &J), "DMCreateMatrix");
   check(DMCreateMatrix(da, &Jfd), "DMCreateMatrix");
   check(SNESComputeJacobian(snes, x, J, J), "SNESComputeJacobian");
-  check(SNESComputeFunction(snes, x, r), "SNESComputeFunction");
   check(SNESComputeJacobianDefault(snes, x, Jfd, Jfd, nullptr), "SNESComputeJacobianDefault");
   PetscReal norm = 0, difference = 0;
   check(MatNorm(J, NORM_FROBENIUS, &norm), "MatNorm");
   check(MatAXPY(Jfd, -1.0, J, DIFFERENT_NONZERO_PATTERN), "MatAXPY");
   check(MatNorm(Jfd, NORM_FROBENIUS, &difference), "MatNorm");
-  MatDestroy(&J), MatDestroy(&Jfd), VecDestroy(&x), VecDestroy(&r), SNESDestroy(&snes), DMDestroy(&da);
-  return difference / norm;
+  double worst = difference / norm;
+  // The pressure from the particle number: the shell's action against a central
+  // difference of the coupled residual along v.
+  ctx.coupled = true;
+  Mat shell = nullptr;
+  use_coupled_jacobian(snes, da, ctx, shell);
+  check(SNESComputeFunction(snes, x, r), "SNESComputeFunction");  // sets P from x
+  check(SNESComputeJacobian(snes, x, shell, ctx.local), "SNESComputeJacobian");
+  check(MatMult(shell, v, Jv), "MatMult");
+  const double eps = 1e-6;
+  check(VecWAXPY(shifted, eps, v, x), "VecWAXPY");
+  check(SNESComputeFunction(snes, shifted, r2), "SNESComputeFunction");
+  check(VecWAXPY(shifted, -eps, v, x), "VecWAXPY");
+  check(SNESComputeFunction(snes, shifted, r), "SNESComputeFunction");
+  check(VecAXPY(r2, -1.0, r), "VecAXPY");
+  check(VecScale(r2, 1.0 / (2 * eps)), "VecScale");
+  PetscReal action = 0;
+  check(VecNorm(Jv, NORM_2, &action), "VecNorm");
+  check(VecAXPY(r2, -1.0, Jv), "VecAXPY");
+  check(VecNorm(r2, NORM_2, &difference), "VecNorm");
+  worst = std::max(worst, difference / action);
+  release_coupled_jacobian(ctx, shell);
+  MatDestroy(&J), MatDestroy(&Jfd);
+  for (Vec* y : {&x, &r, &v, &Jv, &shifted, &r2}) VecDestroy(y);
+  SNESDestroy(&snes), DMDestroy(&da);
+  return worst;
 }
 
 BaseState solve_base_state_1d(const BaseStateProblem& problem, int ny) {
@@ -404,8 +496,9 @@ BaseState solve_base_state_1d(const BaseStateProblem& problem, int ny) {
         if (step < 1e-4) {
           const double P = N_VGetArrayPointer(last)[ny];
           cleanup();
-          throw RuntimeFailure(fmt::format("no 1D base state: continuation stalled at {:.4g} of the full dissipation "
-                                           "(P~ = {:.6g}, L = {:.6g} lambda): past the fold", reached, P, problem.Ly));
+          throw RuntimeFailure(fmt::format("no 1D base state found: continuation stalled at {:.4g} of the full "
+                                           "dissipation (P~ = {:.6g}, L = {:.6g} lambda): a fold, or the solver lost "
+                                           "the branch", reached, P, problem.Ly));
         }
       }
     }

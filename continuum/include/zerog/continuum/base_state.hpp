@@ -47,13 +47,14 @@ struct BaseState {
 };
 
 /// 2D finite volumes on a PETSc DMDA over PETSC_COMM_WORLD, SNES options prefix base_;
-/// the pressure follows the particle number inside the residual (Newton matrix-free on
-/// the exact operator, preconditioned by the local Jacobian).
+/// the pressure follows the particle number inside the residual, and Newton uses the exact
+/// Jacobian: the local one plus a rank-one term, preconditioned by the local one.
 /// Throws RuntimeFailure (with the last parameters reached) when no solution is found.
 BaseState solve_base_state(const BaseStateProblem& problem, int nx, int ny);
 
-/// ||J - J_fd||_F / ||J||_F at a given uniform psi and P: the analytic Jacobian against
-/// PETSc's finite-difference one (a test of the residual's derivative).
+/// The analytic Jacobians against finite differences, at a non-uniform psi around
+/// `psi`: the larger of ||J - J_fd||_F / ||J||_F at fixed P and of the relative error of
+/// the coupled Jacobian's action (P from the particle number) against a central difference.
 double jacobian_error(const BaseStateProblem& problem, int nx, int ny, double psi, double P);
 
 /// The y-only problem (alpha_w = 1 or elastic sidewalls) with SUNDIALS KINSOL on the
