@@ -39,3 +39,8 @@ if(ZEROG_WITH_CONTINUUM)
            ${PROJECT_SOURCE_DIR}/cases/large-alpha0.9-alphaw0.6.toml ${CMAKE_CURRENT_BINARY_DIR}/mpi_work)
   set_tests_properties(base_state_mpi PROPERTIES LABELS integration RESOURCE_LOCK mpi)
 endif()
+
+# Long validations, opt-in: ctest -L validation.
+add_executable(test_validation test_validation.cpp)
+target_link_libraries(test_validation PRIVATE zerog_particles GTest::gtest_main)
+gtest_discover_tests(test_validation PROPERTIES LABELS validation)
