@@ -4,8 +4,9 @@
 // along -y.
 //
 // Scheduling, chosen for dilute gases (mean free path ~ 220 sigma) as well as dense ones:
-// - Cell lists whose side is set by the density (about 1/sqrt(n), never below sigma), so a
-//   crossing costs a few predictions and a free path a few crossings; `cell_size` tunes it.
+// - Cell lists whose side is set by the density (max(sigma, min(1.1 n^-1/2, 0.6 lambda))),
+//   so a crossing costs a few predictions and a free path a few crossings; `cell_size`
+//   overrides it.
 // - One calendar entry per particle: the earlier of its best pair event and its next
 //   boundary event (cell crossing or wall). A crossing keeps the pair event and only
 //   checks the disks of the cells that just became neighbours.
@@ -13,6 +14,8 @@
 //   partner that has changed velocity since makes it stale, and a stale event re-predicts.
 // - Delayed states: each disk's position and velocity are stored at its own last event
 //   time; the time origin is reset every kResetEvents events so long runs keep precision.
+// - A calendar queue (event_queue.hpp) and one 64-byte record per disk holding all that an
+//   event or a neighbour's prediction reads.
 #include <array>
 #include <cstdint>
 #include <iosfwd>
