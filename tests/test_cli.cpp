@@ -275,6 +275,18 @@ TEST(Basestate, WritesTheSummaryAndFields) {
   EXPECT_TRUE(fs::exists(out / "basestate.h5") && fs::exists(out / "basestate.xmf") && fs::exists(out / "basestate_bins.h5"));
 }
 
+TEST(Basestate, SolverOptionsAfterTheSeparatorReachPetsc) {
+  const auto file = write_case("opts.toml", kValid).string();
+  const std::string out = (fs::temp_directory_path() / "zerog_cli_options").string();
+  auto r = run("basestate " + file + " --set continuum.grid=[16,16] --overwrite --out " + out + " -- -base_pc_type lu -base_snes_converged_reason");
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("Nonlinear base_ solve converged"), std::string::npos) << r.output;
+  r = run("basestate " + file + " --overwrite --out " + out + " -- -base_pc_type nonsense");
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("options after --: Unable to find requested PC type nonsense"), std::string::npos) << r.output;
+  EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << r.output;
+}
+
 TEST(Basestate, NoSolutionIsAFailureWithTheReason) {
   // Past the fold (a large, strongly dissipative box) and where kappa* - mu* <= 0.
   auto r = run("basestate " + write_case("fold.toml", kValid).string() +

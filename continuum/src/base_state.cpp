@@ -13,14 +13,13 @@
 #include <sunmatrix/sunmatrix_dense.h>
 
 #include "zerog/core/coefficients.hpp"
+#include "zerog/continuum/petsc_environment.hpp"
 #include "zerog/core/errors.hpp"
 
 namespace zerog::continuum {
 namespace {
 
-void check(PetscErrorCode code, const char* what) {
-  if (code != 0) throw RuntimeFailure(fmt::format("PETSc: {} failed (error {})", what, static_cast<int>(code)));
-}
+void check(PetscErrorCode code, const char* what) { check_petsc(code, what); }
 
 struct Context {
   const BaseStateProblem* problem;
@@ -271,7 +270,7 @@ BaseState solve_base_state(const BaseStateProblem& problem, int nx, int ny) {
   DM da = nullptr;
   check(DMDACreate2d(PETSC_COMM_WORLD, boundary(problem.walls[0]), boundary(problem.walls[1]), DMDA_STENCIL_STAR,
                      nx, ny, PETSC_DECIDE, PETSC_DECIDE, 1, 1, nullptr, nullptr, &da), "DMDACreate2d");
-  check(DMSetFromOptions(da), "DMSetFromOptions");
+  check_petsc(DMSetFromOptions(da), "DMSetFromOptions", true);
   check(DMSetUp(da), "DMSetUp");
   check(DMDASetFieldName(da, 0, "psi"), "DMDASetFieldName");
   SNES snes = nullptr;
@@ -294,7 +293,7 @@ BaseState solve_base_state(const BaseStateProblem& problem, int nx, int ny) {
     check(PCSetType(pc, PCGAMG), "PCSetType");  // multigrid: cost about linear in cells
     check(KSPSetTolerances(ksp, 1e-10, 1e-14, PETSC_DEFAULT, 500), "KSPSetTolerances");
   }
-  check(SNESSetFromOptions(snes), "SNESSetFromOptions");
+  check_petsc(SNESSetFromOptions(snes), "SNESSetFromOptions", true);
 
   Vec psi = nullptr, last = nullptr;
   check(DMCreateGlobalVector(da, &psi), "DMCreateGlobalVector");

@@ -1,5 +1,7 @@
 #include "zerog/continuum/petsc_environment.hpp"
 
+#include <string>
+
 #include <fmt/format.h>
 #include <petscversion.h>
 #include <slepcsys.h>
@@ -9,6 +11,35 @@
 #include "zerog/core/errors.hpp"
 
 namespace zerog::continuum {
+namespace {
+
+std::string& captured() {
+  static std::string message;
+  return message;
+}
+
+PetscErrorCode capture_error(MPI_Comm, int, const char*, const char*, PetscErrorCode code, PetscErrorType type,
+                             const char* message, void*) {
+  if (type == PETSC_ERROR_INITIAL) captured() = message ? message : "";
+  return code;
+}
+
+}  // namespace
+
+std::string last_petsc_error() { return captured(); }
+
+void check_petsc(int code, const char* what, bool options) {
+  if (code == 0) return;
+  std::string message = captured();
+  if (message.empty()) {
+    const char* generic = nullptr;
+    PetscErrorMessage(code, &generic, nullptr);
+    message = generic ? generic : "unknown error";
+  }
+  captured().clear();
+  if (options) throw InputError(fmt::format("PETSc/SLEPc options after --: {} ({})", message, what));
+  throw RuntimeFailure(fmt::format("PETSc: {} failed: {}", what, message));
+}
 
 PetscEnvironment::PetscEnvironment(const std::vector<std::string>& options) {
   std::vector<std::string> storage{"zerog"};
@@ -20,6 +51,7 @@ PetscEnvironment::PetscEnvironment(const std::vector<std::string>& options) {
   char** args = argv.data();
   if (SlepcInitialize(&argc, &args, nullptr, nullptr) != 0)
     throw RuntimeFailure("cannot initialise PETSc/SLEPc");
+  PetscPushErrorHandler(capture_error, nullptr);  // zerog reports errors as one message
 }
 
 PetscEnvironment::~PetscEnvironment() { SlepcFinalize(); }

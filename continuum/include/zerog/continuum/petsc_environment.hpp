@@ -15,6 +15,15 @@ class PetscEnvironment {
   ~PetscEnvironment();
 };
 
+/// The first message of PETSc's latest error (captured instead of printed once a
+/// PetscEnvironment exists), or empty.
+std::string last_petsc_error();
+
+/// Throws for a failed PETSc call: InputError when reading the options database failed
+/// (the options after `--` are user input), RuntimeFailure otherwise; both carry PETSc's
+/// own message.
+void check_petsc(int code, const char* what, bool options = false);
+
 /// "PETSc 3.18.5, SLEPc 3.18.2, SUNDIALS 6.4.1": what the continuum solvers are built on.
 std::string library_versions();
 
