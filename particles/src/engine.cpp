@@ -142,17 +142,30 @@ Engine::CellCoordinates Engine::coordinates(std::int32_t i) const {
 
 template <typename Visit>
 void Engine::for_each_neighbour_cell(const CellCoordinates& c, Visit&& visit) const {
-  int stencil = 1;
-  for (int a = 0; a < kDim; ++a) stencil *= 3;
-  for (int k = 0; k < stencil; ++k) {
-    CellCoordinates d{};
-    bool inside = true;
-    for (int a = 0, code = k; a < kDim; ++a, code /= 3) {
-      d[a] = c[a] + code % 3 - 1;
-      if (settings_.walls[a] == WallKind::periodic) d[a] = (d[a] + cells_) % cells_;
-      else if (d[a] < 0 || d[a] >= cells_) inside = false;
+  // The valid (wrapped or clipped) neighbouring rows of each axis, then their product,
+  // x fastest.
+  std::array<std::array<int, 3>, kDim> rows{};
+  std::array<int, kDim> count{};
+  for (int a = 0; a < kDim; ++a)
+    for (int o = -1; o <= 1; ++o) {
+      int x = c[a] + o;
+      if (settings_.walls[a] == WallKind::periodic) x += x < 0 ? cells_ : (x >= cells_ ? -cells_ : 0);
+      else if (x < 0 || x >= cells_) continue;
+      rows[a][count[a]++] = x;
     }
-    if (inside) visit(cell_index(d));
+  if constexpr (kDim == 2) {
+    for (int j = 0; j < count[1]; ++j) {
+      const std::int32_t base = rows[1][j] * cells_;
+      for (int i = 0; i < count[0]; ++i) visit(base + rows[0][i]);
+    }
+  } else {
+    int total = 1;
+    for (int a = 0; a < kDim; ++a) total *= count[a];
+    for (int k = 0; k < total; ++k) {
+      CellCoordinates n{};
+      for (int a = 0, code = k; a < kDim; ++a) n[a] = rows[a][code % count[a]], code /= count[a];
+      visit(cell_index(n));
+    }
   }
 }
 
