@@ -512,12 +512,17 @@ void Engine::cross_cell(std::int32_t i, int axis, int direction) {
       }
     }
     const Vec ri = d.r, vi = d.v;
-    int total = 1;
-    for (int a = 0; a < kDim; ++a) total *= count[a];
-    for (int k = 0; k < total; ++k) {
-      CellCoordinates n{};
-      for (int a = 0, code = k; a < kDim; ++a) n[a] = rows[a][code % count[a]], code /= count[a];
-      scan_cell(i, ri, vi, cell_index(n));
+    if constexpr (kDim == 2) {
+      for (int j = 0; j < count[1]; ++j)
+        for (int k = 0; k < count[0]; ++k) scan_cell(i, ri, vi, rows[1][j] * cells_ + rows[0][k]);
+    } else {
+      int total = 1;
+      for (int a = 0; a < kDim; ++a) total *= count[a];
+      for (int k = 0; k < total; ++k) {
+        CellCoordinates n{};
+        for (int a = 0, code = k; a < kDim; ++a) n[a] = rows[a][code % count[a]], code /= count[a];
+        scan_cell(i, ri, vi, cell_index(n));
+      }
     }
   }
   plan_boundary(i);
