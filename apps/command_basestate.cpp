@@ -18,8 +18,8 @@ namespace zerog::app {
 Action add_basestate(CLI::App& app) {
   auto* command = app.add_subcommand(
       "basestate",
-      "Hydrostatic base state of granular Navier-Stokes (zero gravity): T, n, p in units of T0,\n"
-      "sigma^-2 and n_bar T0. 2D finite volumes with PETSc SNES (options prefix base_, after --),\n"
+      "Hydrostatic base state of granular Navier-Stokes (zero gravity): T (T0), n (sigma^-2), p\n"
+      "(T0 sigma^-2); summary P_tilde in n_bar T0. 2D finite volumes with PETSc SNES (options prefix base_, after --),\n"
       "or --1d: the y-only problem with SUNDIALS KINSOL. Writes DIR/basestate.h5 and summary.json");
   auto options = std::make_shared<CaseOptions>();
   struct Flags {
