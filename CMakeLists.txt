@@ -20,6 +20,7 @@ add_compile_options(-Wall -Wextra -Wpedantic)
 
 add_subdirectory(core)
 add_subdirectory(particles)
+add_subdirectory(coupling)
 if(ZEROG_WITH_CONTINUUM)
   add_subdirectory(continuum)
 endif()

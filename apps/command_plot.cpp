@@ -10,6 +10,29 @@
 
 namespace zerog::app {
 
+int run_plot_script(const std::vector<std::string>& arguments) {
+  namespace fs = std::filesystem;
+  const char* from_env = std::getenv("ZEROG_SCRIPTS_DIR");
+  const fs::path script = fs::path(from_env ? from_env : ZEROG_SCRIPTS_DIR) / "zerog_plot.py";
+  if (!fs::exists(script)) throw RuntimeFailure(fmt::format("plot script {} is missing", script.string()));
+  // Debian's numpy, h5py and matplotlib are importable from /usr/bin/python3 only.
+  const std::string python = fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
+  std::vector<std::string> storage{python, script.string()};
+  storage.insert(storage.end(), arguments.begin(), arguments.end());
+  std::vector<char*> argv;
+  for (auto& a : storage) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  const pid_t child = fork();
+  if (child == 0) {
+    execvp(python.c_str(), argv.data());
+    _exit(127);
+  }
+  int status = 0;
+  if (child < 0 || waitpid(child, &status, 0) < 0) throw RuntimeFailure("cannot start " + python);
+  if (!WIFEXITED(status)) throw RuntimeFailure("the plot script was killed");
+  return WEXITSTATUS(status);
+}
+
 Action add_plot(CLI::App& app) {
   auto* command = app.add_subcommand("plot", "Draw the figures (PNG, in DIR/plots) for an output folder");
   auto folder = std::make_shared<std::string>(), run = std::make_shared<std::string>();
@@ -19,21 +42,9 @@ Action add_plot(CLI::App& app) {
     namespace fs = std::filesystem;
     if (!fs::is_directory(*folder)) throw InputError(fmt::format("{}: no such output folder", *folder));
     if (!run->empty() && !fs::is_directory(*run)) throw InputError(fmt::format("--particles {}: no such folder", *run));
-    const char* from_env = std::getenv("ZEROG_SCRIPTS_DIR");
-    const fs::path script = fs::path(from_env ? from_env : ZEROG_SCRIPTS_DIR) / "zerog_plot.py";
-    if (!fs::exists(script)) throw RuntimeFailure(fmt::format("plot script {} is missing", script.string()));
-    // Debian's numpy, h5py and matplotlib are importable from /usr/bin/python3 only.
-    const std::string python = fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
-    const pid_t child = fork();
-    if (child == 0) {
-      if (run->empty()) execlp(python.c_str(), python.c_str(), script.c_str(), folder->c_str(), static_cast<char*>(nullptr));
-      else execlp(python.c_str(), python.c_str(), script.c_str(), folder->c_str(), run->c_str(), static_cast<char*>(nullptr));
-      _exit(127);
-    }
-    int status = 0;
-    if (child < 0 || waitpid(child, &status, 0) < 0) throw RuntimeFailure("cannot start " + python);
-    if (!WIFEXITED(status)) throw RuntimeFailure("the plot script was killed");
-    return WEXITSTATUS(status);
+    std::vector<std::string> arguments{*folder};
+    if (!run->empty()) arguments.push_back(*run);
+    return run_plot_script(arguments);
   };
 }
 

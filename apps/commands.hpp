@@ -19,6 +19,11 @@ Action add_plot(CLI::App& app);
 Action add_simulate(CLI::App& app);
 Action add_basestate(CLI::App& app);
 
+Action add_compare(CLI::App& app);
+
+/// Runs scripts/zerog_plot.py with these arguments; returns its exit status.
+int run_plot_script(const std::vector<std::string>& arguments);
+
 /// Options after `--` on the command line, for PETSc and SLEPc.
 std::vector<std::string>& solver_options();
 

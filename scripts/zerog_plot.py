@@ -8,6 +8,7 @@ Looks at what the folder holds and draws what fits into DIR/plots/*.png:
   basestate.h5       ->  basestate_T.png, basestate_n.png, basestate_profiles.png
 With a particle run folder as a second argument (zerog plot DIR --particles RUN), also
   basestate_vs_particles.png: T and n profiles of both, particles with error bars.
+  comparison.json    ->  basestate_vs_particles.png for the folders it names (zerog compare)
 """
 import json
 import os
@@ -150,7 +151,7 @@ def plot_fields(folder, source="fields.h5", prefix=""):
     save(fig, folder, prefix + "profiles.png")
 
 
-def plot_overlay(folder, run):
+def plot_overlay(folder, run, target=None):
     import numpy as np
 
     cg, cf, cu, cparams = load_fields(os.path.join(folder, "basestate.h5"))
@@ -169,7 +170,7 @@ def plot_overlay(folder, run):
             ax.set_ylabel(f"{name} [{cu[name]}] (mean over the other axis)")
             ax.legend(fontsize=8)
     fig.suptitle("continuum: " + title_of(cparams, None) + "\nparticles: " + title_of(pparams, None), fontsize=9)
-    save(fig, folder, "basestate_vs_particles.png")
+    save(fig, target or folder, "basestate_vs_particles.png")
 
 
 def main():
@@ -187,6 +188,11 @@ def main():
     if os.path.exists(os.path.join(folder, "basestate.h5")):
         plot_fields(folder, "basestate.h5", "basestate_")
         drawn += 1
+    if os.path.exists(os.path.join(folder, "comparison.json")):
+        with open(os.path.join(folder, "comparison.json")) as f:
+            sources = json.load(f)
+        plot_overlay(sources["continuum"], sources["particles"], target=folder)
+        drawn += 1
     if len(sys.argv) == 3:
         run = sys.argv[2]
         if not (os.path.exists(os.path.join(folder, "basestate.h5")) and os.path.exists(os.path.join(run, "fields.h5"))):
@@ -194,7 +200,7 @@ def main():
             return 2
         plot_overlay(folder, run)
     if drawn == 0:
-        print(f"zerog plot: error: {folder}: nothing to plot (no coefficients.json, fields.h5, basestate.h5)",
+        print(f"zerog plot: error: {folder}: nothing to plot (no coefficients.json, fields.h5, basestate.h5, comparison.json)",
               file=sys.stderr)
         return 2
     return 0

@@ -300,6 +300,29 @@ TEST(Basestate, NoSolutionIsAFailureWithTheReason) {
   EXPECT_NE(r.output.find("kappa* - mu*"), std::string::npos) << r.output;
 }
 
+TEST(Compare, EquilibriumParticlesAgreeWithTheUniformBaseState) {
+  // alpha = alpha_w = 1: particles and continuum are both uniform at T_wall and n_bar.
+  const auto file = write_case("equilibrium.toml", "[physics]\nL_over_lambda = 1.875\nalpha = 1\nalpha_w = 1\n"
+                                                   "[particles]\nwarmup = 200\nsample = 8000\ngrid = [8, 8]\n"
+                                                   "[continuum]\ngrid = [32, 32]\n");
+  const fs::path base = fs::temp_directory_path() / "zerog_cli_cmp";
+  fs::remove_all(base);
+  ASSERT_EQ(run("simulate --quiet " + file.string() + " --out " + (base / "run").string()).status, 0);
+  ASSERT_EQ(run("basestate " + file.string() + " --out " + (base / "base").string()).status, 0);
+  const auto r = run("compare " + (base / "run").string() + " " + (base / "base").string() + " --out " + (base / "cmp").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto s = read_summary(base / "cmp")["comparison"];
+  for (const char* region : {"bulk", "left", "right", "bottom", "top"}) {
+    const auto& T = s["T"][region];
+    EXPECT_LE(std::abs(T["relative_difference"].get<double>()), 4 * T["error"].get<double>()) << "T " << region;
+  }
+  const auto& n = s["n"]["bulk"];  // (the wall bins lose the sigma/2 strip centres cannot enter)
+  EXPECT_LE(std::abs(n["relative_difference"].get<double>()), 4 * n["error"].get<double>());
+  EXPECT_TRUE(fs::exists(base / "cmp" / "report.md"));
+  EXPECT_TRUE(fs::exists(base / "cmp" / "plots" / "basestate_vs_particles.png"));
+  EXPECT_EQ(run("compare " + (base / "base").string() + " " + (base / "run").string() + " --out " + (base / "bad").string()).status, 2);
+}
+
 TEST(Simulate, CheckpointOfAnotherCaseIsNotResumed) {
   const fs::path out = fs::temp_directory_path() / "zerog_cli_foreign";
   fs::remove_all(out);
