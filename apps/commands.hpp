@@ -20,6 +20,7 @@ Action add_simulate(CLI::App& app);
 Action add_basestate(CLI::App& app);
 
 Action add_compare(CLI::App& app);
+Action add_sweep(CLI::App& app);
 
 /// Runs scripts/zerog_plot.py with these arguments; returns its exit status.
 int run_plot_script(const std::vector<std::string>& arguments);

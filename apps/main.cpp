@@ -44,7 +44,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", version_text);
   app.require_subcommand(1);
   std::vector<app::Action> actions{app::add_check(app), app::add_coefficients(app), app::add_simulate(app),
-                                   app::add_plot(app), app::add_compare(app)};
+                                   app::add_plot(app), app::add_compare(app), app::add_sweep(app)};
 #ifdef ZEROG_WITH_CONTINUUM
   actions.push_back(app::add_basestate(app));
 #endif

@@ -9,7 +9,7 @@ gtest_discover_tests(test_core PROPERTIES LABELS unit)
 # The zerog program end to end: exit codes and messages for good and bad input.
 add_executable(test_cli test_cli.cpp)
 target_link_libraries(test_cli PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json)
-target_compile_definitions(test_cli PRIVATE ZEROG_EXE="$<TARGET_FILE:zerog>")
+target_compile_definitions(test_cli PRIVATE ZEROG_EXE="$<TARGET_FILE:zerog>" CASES_DIR="${PROJECT_SOURCE_DIR}/cases")
 add_dependencies(test_cli zerog)
 gtest_discover_tests(test_cli PROPERTIES LABELS integration)
 
@@ -44,3 +44,11 @@ endif()
 add_executable(test_validation test_validation.cpp)
 target_link_libraries(test_validation PRIVATE zerog_particles GTest::gtest_main)
 gtest_discover_tests(test_validation PROPERTIES LABELS validation)
+
+# Sweeps and the particle onset criterion.
+add_executable(test_sweep test_sweep.cpp)
+target_link_libraries(test_sweep PRIVATE zerog_coupling GTest::gtest_main)
+gtest_discover_tests(test_sweep PROPERTIES LABELS unit)
+add_test(NAME sweep_mpi COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi_sweep.sh $<TARGET_FILE:zerog>
+         ${PROJECT_SOURCE_DIR}/cases/quick-sweep.toml ${CMAKE_CURRENT_BINARY_DIR}/mpi_sweep_work)
+set_tests_properties(sweep_mpi PROPERTIES LABELS integration RESOURCE_LOCK mpi)

@@ -179,6 +179,11 @@ TEST(Coefficients, RangeToFolderRefusesToOverwrite) {
 const std::string kSmallRun = "[physics]\nL_over_lambda = 1.875\nalpha = 0.9\nalpha_w = 0.7\n"
                               "[particles]\nwarmup = 100\nsample = 6000\ncheckpoint_interval = 0\n";
 
+nlohmann::json read_json_file(const fs::path& file) {
+  std::ifstream in(file);
+  return nlohmann::json::parse(in);
+}
+
 nlohmann::json read_summary(const fs::path& folder) {
   std::ifstream in(folder / "summary.json");
   return nlohmann::json::parse(in);
@@ -321,6 +326,55 @@ TEST(Compare, EquilibriumParticlesAgreeWithTheUniformBaseState) {
   EXPECT_TRUE(fs::exists(base / "cmp" / "report.md"));
   EXPECT_TRUE(fs::exists(base / "cmp" / "plots" / "basestate_vs_particles.png"));
   EXPECT_EQ(run("compare " + (base / "base").string() + " " + (base / "run").string() + " --out " + (base / "bad").string()).status, 2);
+}
+
+/// sweep.json without the wall-clock figures, which differ between runs.
+nlohmann::json without_timing(nlohmann::json sweep) {
+  for (auto& p : sweep["points"]) p.erase("wall_seconds");
+  return sweep;
+}
+
+TEST(Sweep, ResumesWithoutRerunningFinishedPoints) {
+  const fs::path out = fs::temp_directory_path() / "zerog_cli_sweep";
+  fs::remove_all(out);
+  const std::string sweep = std::string(CASES_DIR) + "/quick-sweep.toml";
+  const std::string fast = " --quiet --out " + out.string();
+  auto r = run("sweep " + sweep + fast);
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto first = without_timing(read_json_file(out / "sweep.json"));
+  ASSERT_EQ(first["points"].size(), 3u);
+  // Lose one point; the others must be kept as they are.
+  const fs::path lost = out / "points" / first["points"][1]["name"].get<std::string>();
+  const fs::path kept = out / "points" / first["points"][0]["name"].get<std::string>() / "summary.json";
+  const auto kept_time = fs::last_write_time(kept);
+  fs::remove_all(lost);
+  r = run("sweep " + sweep + fast);
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(fs::last_write_time(kept), kept_time);
+  EXPECT_EQ(without_timing(read_json_file(out / "sweep.json")), first);
+}
+
+TEST(Sweep, KilledSweepResumesToTheSameAggregate) {
+  const fs::path whole = fs::temp_directory_path() / "zerog_cli_sweep_whole", killed = fs::temp_directory_path() / "zerog_cli_sweep_killed";
+  fs::remove_all(whole);
+  fs::remove_all(killed);
+  const std::string sweep = std::string(CASES_DIR) + "/quick-sweep.toml";
+  ASSERT_EQ(run("sweep " + sweep + " --quiet --out " + whole.string()).status, 0);
+  const std::string exe = ZEROG_EXE, out = killed.string();
+  std::vector<char*> argv{const_cast<char*>(exe.c_str()), const_cast<char*>("sweep"), const_cast<char*>(sweep.c_str()),
+                          const_cast<char*>("--quiet"), const_cast<char*>("--out"), const_cast<char*>(out.c_str()), nullptr};
+  pid_t child = 0;
+  ASSERT_EQ(posix_spawn(&child, exe.c_str(), nullptr, nullptr, argv.data(), environ), 0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(4500));  // inside the second point
+  kill(child, SIGTERM);
+  int status = 0;
+  waitpid(child, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status));
+  ASSERT_EQ(WEXITSTATUS(status), 1) << "the sweep finished before the signal: make it longer";
+  ASSERT_FALSE(fs::exists(killed / "sweep.json"));
+  const auto r = run("sweep " + sweep + " --quiet --out " + out);
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(without_timing(read_json_file(killed / "sweep.json")), without_timing(read_json_file(whole / "sweep.json")));
 }
 
 TEST(Simulate, CheckpointOfAnotherCaseIsNotResumed) {

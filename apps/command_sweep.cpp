@@ -1,0 +1,50 @@
+#include <filesystem>
+
+#include <fmt/format.h>
+#include <mpi.h>
+
+#include "commands.hpp"
+#include "zerog/core/output.hpp"
+#include "zerog/coupling/sweep.hpp"
+
+namespace zerog::app {
+
+Action add_sweep(CLI::App& app) {
+  auto* command = app.add_subcommand(
+      "sweep",
+      "A grid of particle runs over (L/lambda, alpha, alpha_w) with replicas, from one base case;\n"
+      "spread over MPI ranks (mpirun -n K zerog sweep ...), resumable (the same command continues a\n"
+      "killed sweep; finished points are never rerun). Writes DIR/points/*/ and DIR/sweep.json");
+  struct Options {
+    std::string file, out = "out/sweep";
+    bool quiet = false;
+  };
+  auto o = std::make_shared<Options>();
+  command->add_option("sweep", o->file, "Sweep file (TOML); see coupling/include/zerog/coupling/sweep.hpp")->required();
+  command->add_option("--out", o->out, "Output folder")->default_val("out/sweep");
+  command->add_flag("--quiet", o->quiet, "No progress lines");
+  return [=] {
+    const auto plan = coupling::load_sweep(o->file);
+    int initialised = 0;
+    MPI_Initialized(&initialised);
+    if (!initialised) MPI_Init(nullptr, nullptr);
+    struct Finalize {
+      ~Finalize() { MPI_Finalize(); }
+    } finalize;
+    int rank = 0, ranks = 1;
+    MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+    MPI_Comm_size(MPI_COMM_WORLD, &ranks);
+    std::error_code ec;
+    std::filesystem::create_directories(std::filesystem::path(o->out) / "points", ec);
+    coupling::run_sweep_points(plan, o->out, rank, ranks, !o->quiet);
+    MPI_Barrier(MPI_COMM_WORLD);
+    if (rank == 0) {
+      const auto aggregate = coupling::aggregate_sweep(plan, o->out);
+      write_json_atomically(std::filesystem::path(o->out) / "sweep.json", aggregate);
+      fmt::print("{} points; sweep: {}/sweep.json\n", aggregate["points"].size(), o->out);
+    }
+    return 0;
+  };
+}
+
+}  // namespace zerog::app

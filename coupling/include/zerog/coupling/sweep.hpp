@@ -1,0 +1,56 @@
+#pragma once
+// A grid of particle runs over (L/lambda, alpha, alpha_w) and replicas, from one base case:
+// resumable (a point with a valid summary.json is never rerun; a killed point resumes from
+// its checkpoint; a corrupt one is rerun), spread over MPI ranks, and aggregated with the
+// particle onset criterion into sweep.json.
+//
+// Sweep file (TOML):
+//   case = "small-alpha0.9-alphaw0.7.toml"   # base case, relative to the sweep file; it must
+//                                            # give physics.L_over_lambda
+//   L_over_lambda = [1.875]                  # optional (default: the case's)
+//   alpha = [1.0, 0.9]
+//   alpha_w = [1.0, 0.7, 0.4]
+//   replicas = 1                             # seeds: the case's seed + replica
+//   [set]                                    # overrides for every point
+//   "particles.sample" = 2000
+// The noise baseline alpha = alpha_w = 1 of each box is added when the grid lacks it.
+//
+// Onset criterion: a point is convective when its run finds at least one convective cell,
+// i.e. a stream-function extremum above the threshold that a noise-only field exceeds
+// anywhere with probability 1 % (zerog flow_diagnostics). alpha_w^th(alpha) lies between the
+// highest alpha_w found convective and the next higher one swept, which is not.
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "zerog/core/case.hpp"
+
+namespace zerog::coupling {
+
+struct SweepPoint {
+  double L_over_lambda = 0, alpha = 1, alpha_w = 1;
+  int replica = 0;
+  std::string name;  ///< folder name under points/
+};
+
+struct SweepPlan {
+  std::filesystem::path base_case;
+  std::vector<Override> overrides;
+  std::vector<SweepPoint> points;
+  std::uint64_t base_seed = 1;
+};
+
+SweepPlan load_sweep(const std::filesystem::path& file);
+
+/// The case of one point: the base case with the sweep's and the point's overrides.
+Case point_case(const SweepPlan& plan, const SweepPoint& point);
+
+/// Runs the points with index % ranks == rank that are not finished.
+void run_sweep_points(const SweepPlan& plan, const std::filesystem::path& out, int rank, int ranks, bool progress);
+
+/// Reads every point's summary and applies the onset criterion (all points must be done).
+nlohmann::json aggregate_sweep(const SweepPlan& plan, const std::filesystem::path& out);
+
+}  // namespace zerog::coupling

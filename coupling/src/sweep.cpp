@@ -1,0 +1,201 @@
+#include "zerog/coupling/sweep.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include <fmt/format.h>
+#include <toml++/toml.h>
+
+#include "zerog/core/errors.hpp"
+#include "zerog/core/output.hpp"
+#include "zerog/core/version.hpp"
+#include "zerog/particles/run.hpp"
+
+namespace zerog::coupling {
+namespace fs = std::filesystem;
+namespace {
+
+std::vector<double> number_list(const toml::table& t, const std::string& source, const char* key,
+                                double low, bool low_open, double high, const std::vector<double>& fallback) {
+  const toml::node* node = t.get(key);
+  if (!node) return fallback;
+  const auto* array = node->as_array();
+  std::vector<double> values;
+  if (array)
+    for (const auto& item : *array) {
+      if (auto v = item.value<double>()) values.push_back(*v);
+      else array = nullptr;
+    }
+  if (!array || values.empty())
+    throw InputError(fmt::format("{}: {} must be a non-empty list of numbers", source, key));
+  for (double v : values)
+    if (!((low_open ? v > low : v >= low) && v <= high))
+      throw InputError(fmt::format("{}: {} = {}: out of range: accepted {} {} {} <= {}", source, key, v, low,
+                                   low_open ? "<" : "<=", key, high));
+  return values;
+}
+
+std::optional<nlohmann::json> finished_summary(const fs::path& folder) {
+  std::error_code ec;
+  if (!fs::exists(folder / "summary.json", ec)) return std::nullopt;
+  try {
+    auto j = read_json(folder / "summary.json");
+    if (j.contains("collisions") && j.contains("n_cells")) return j;
+  } catch (const InputError&) {
+  }
+  return std::nullopt;  // damaged: rerun
+}
+
+}  // namespace
+
+SweepPlan load_sweep(const fs::path& file) {
+  std::error_code ec;
+  if (!fs::exists(file, ec)) throw InputError(fmt::format("{}: no such sweep file", file.string()));
+  toml::table t;
+  try {
+    t = toml::parse_file(file.string());
+  } catch (const toml::parse_error& e) {
+    throw InputError(fmt::format("{}:{}:{}: malformed TOML: {}", file.string(), e.source().begin.line,
+                                 e.source().begin.column, e.description()));
+  }
+  const std::string source = file.string();
+  for (const auto& [key, node] : t) {
+    static const std::set<std::string> known{"case", "L_over_lambda", "alpha", "alpha_w", "replicas", "set"};
+    if (!known.count(std::string(key.str())))
+      throw InputError(fmt::format("{}: unknown key '{}'; accepted keys: case, L_over_lambda, alpha, alpha_w, "
+                                   "replicas, set", source, key.str()));
+  }
+  SweepPlan plan;
+  const auto case_name = t["case"].value<std::string>();
+  if (!case_name) throw InputError(fmt::format("{}: case = \"FILE.toml\" (the base case) is required", source));
+  plan.base_case = file.parent_path() / *case_name;
+  if (const auto* set = t["set"].as_table())
+    for (const auto& [key, node] : *set) {
+      std::ostringstream value;
+      if (auto s = node.value_exact<std::string>()) value << *s;
+      else node.visit([&](const auto& v) { value << v; });
+      plan.overrides.push_back({std::string(key.str()), value.str()});
+    }
+  const Case base = load_case(plan.base_case, plan.overrides);
+  plan.base_seed = base.particles.seed;
+  const auto Ls = number_list(t, source, "L_over_lambda", 0, true, 1e9, {base.derived.L_over_lambda});
+  const auto alphas = number_list(t, source, "alpha", 0, true, 1, {base.physics.alpha});
+  const auto alpha_ws = number_list(t, source, "alpha_w", 0, false, 1, {base.physics.alpha_w});
+  const auto replicas = t["replicas"].value<std::int64_t>().value_or(1);
+  if (replicas < 1 || replicas > 1000) throw InputError(fmt::format("{}: replicas = {}: accepted 1 to 1000", source, replicas));
+  for (double L : Ls)
+    for (int r = 0; r < replicas; ++r) {
+      std::vector<std::pair<double, double>> pairs;
+      for (double a : alphas)
+        for (double aw : alpha_ws) pairs.push_back({a, aw});
+      if (std::find(pairs.begin(), pairs.end(), std::pair{1.0, 1.0}) == pairs.end()) pairs.insert(pairs.begin(), {1.0, 1.0});
+      for (auto [a, aw] : pairs)
+        plan.points.push_back({L, a, aw, r, fmt::format("L{:g}_alpha{:g}_alphaw{:g}_r{}", L, a, aw, r)});
+    }
+  return plan;
+}
+
+Case point_case(const SweepPlan& plan, const SweepPoint& p) {
+  auto overrides = plan.overrides;
+  overrides.push_back({"physics.L_over_lambda", fmt::format("{}", p.L_over_lambda)});
+  overrides.push_back({"physics.alpha", fmt::format("{}", p.alpha)});
+  overrides.push_back({"physics.alpha_w", fmt::format("{}", p.alpha_w)});
+  overrides.push_back({"particles.seed", fmt::format("{}", plan.base_seed + static_cast<std::uint64_t>(p.replica))});
+  return load_case(plan.base_case, overrides);
+}
+
+void run_sweep_points(const SweepPlan& plan, const fs::path& out, int rank, int ranks, bool progress) {
+  const auto start = std::chrono::steady_clock::now();
+  int done = 0, mine = 0;
+  for (std::size_t k = 0; k < plan.points.size(); ++k) mine += static_cast<int>(k % ranks) == rank;
+  for (std::size_t k = 0; k < plan.points.size(); ++k) {
+    if (static_cast<int>(k % ranks) != rank) continue;
+    const auto& p = plan.points[k];
+    const fs::path folder = out / "points" / p.name;
+    if (!finished_summary(folder)) {
+      const Case c = point_case(plan, p);
+      std::error_code ec;
+      if (fs::exists(folder / "summary.json", ec)) fs::remove(folder / "summary.json", ec);  // damaged
+      try {
+        particles::run_simulation(c, {folder, false, false});
+      } catch (const RuntimeFailure& e) {
+        if (std::string(e.what()).find("checkpoint") == std::string::npos ||
+            std::string(e.what()).find("interrupted") != std::string::npos)
+          throw;
+        fs::remove(folder / "checkpoint.bin", ec);  // damaged checkpoint: start the point afresh
+        particles::run_simulation(c, {folder, true, false});
+      }
+    }
+    ++done;
+    if (progress) {
+      const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      fmt::print(stderr, "zerog sweep: rank {}: {}/{} points ({}) | {:.0f} s | ETA {:.0f} s\n", rank, done, mine, p.name,
+                 elapsed, elapsed / done * (mine - done));
+    }
+  }
+}
+
+nlohmann::json aggregate_sweep(const SweepPlan& plan, const fs::path& out) {
+  std::map<std::pair<double, int>, double> baseline;  // (L, replica) -> mean |vorticity|
+  std::map<std::pair<double, int>, double> baseline_err;
+  std::vector<nlohmann::json> summaries;
+  for (const auto& p : plan.points) {
+    auto s = finished_summary(out / "points" / p.name);
+    if (!s) throw RuntimeFailure(fmt::format("sweep point {} is not finished", p.name));
+    summaries.push_back(*s);
+    if (p.alpha == 1.0 && p.alpha_w == 1.0)
+      baseline[{p.L_over_lambda, p.replica}] = (*s)["mean_abs_vorticity"].get<double>(),
+      baseline_err[{p.L_over_lambda, p.replica}] = (*s)["mean_abs_vorticity_err"].get<double>();
+  }
+  nlohmann::json points = nlohmann::json::array();
+  // (L, alpha) -> alpha_w -> replicas found convective / total
+  std::map<std::pair<double, double>, std::map<double, std::pair<int, int>>> table;
+  for (std::size_t k = 0; k < plan.points.size(); ++k) {
+    const auto& p = plan.points[k];
+    const auto& s = summaries[k];
+    const double w0 = baseline[{p.L_over_lambda, p.replica}], e0 = baseline_err[{p.L_over_lambda, p.replica}];
+    const double w = s["mean_abs_vorticity"].get<double>(), e = s["mean_abs_vorticity_err"].get<double>();
+    const bool convective = s["n_cells"].get<int>() >= 1;
+    points.push_back({{"name", p.name}, {"L_over_lambda", p.L_over_lambda}, {"alpha", p.alpha}, {"alpha_w", p.alpha_w},
+                      {"replica", p.replica}, {"indicator", w - w0}, {"indicator_err", std::hypot(e, e0)},
+                      {"u_max", s["u_max"]}, {"u_max_err", s["u_max_err"]}, {"n_cells", s["n_cells"]},
+                      {"n_flow_centers", s["n_flow_centers"]}, {"convective", convective},
+                      {"steady_state", s["steady_state"]}, {"wall_seconds", s["wall_seconds"]}});
+    auto& cell = table[{p.L_over_lambda, p.alpha}][p.alpha_w];
+    cell.first += convective, cell.second += 1;
+  }
+  nlohmann::json thresholds = nlohmann::json::array();
+  for (const auto& [key, by_alpha_w] : table) {
+    // Highest alpha_w found convective (by at least half of the replicas), and the next
+    // higher one swept.
+    std::optional<double> highest, above;
+    for (auto it = by_alpha_w.rbegin(); it != by_alpha_w.rend(); ++it) {
+      const bool convective = 2 * it->second.first >= it->second.second;
+      if (convective) {
+        highest = it->first;
+        const auto next = it.base();  // the element just above in alpha_w, if any
+        if (next != by_alpha_w.end()) above = next->first;
+        break;
+      }
+    }
+    nlohmann::json entry = {{"L_over_lambda", key.first}, {"alpha", key.second}};
+    if (!highest) {
+      entry.update({{"alpha_w_th", nullptr}, {"alpha_w_th_low", nullptr}, {"alpha_w_th_high", nullptr}});
+    } else {
+      const double high = above.value_or(*highest);
+      entry.update({{"alpha_w_th", 0.5 * (*highest + high)}, {"alpha_w_th_low", *highest}, {"alpha_w_th_high", high}});
+    }
+    thresholds.push_back(entry);
+  }
+  return {{"command", "sweep"}, {"zerog_version", version()}, {"base_case", plan.base_case.string()},
+          {"criterion", "convective: at least one convective cell (stream-function extremum above the threshold a "
+                        "noise-only field exceeds with probability 1 %); alpha_w_th between the highest alpha_w found "
+                        "convective and the next higher one swept"},
+          {"points", points}, {"thresholds", thresholds}};
+}
+
+}  // namespace zerog::coupling
