@@ -9,6 +9,8 @@ Looks at what the folder holds and draws what fits into DIR/plots/*.png:
 With a particle run folder as a second argument (zerog plot DIR --particles RUN), also
   basestate_vs_particles.png: T and n profiles of both, particles with error bars.
   comparison.json    ->  basestate_vs_particles.png for the folders it names (zerog compare)
+  sweep.json         ->  map_L<L>.png per box: the vorticity indicator over (alpha, alpha_w),
+                         convective points, and the particle threshold alpha_w_th(alpha)
 """
 import json
 import os
@@ -173,6 +175,47 @@ def plot_overlay(folder, run, target=None):
     save(fig, target or folder, "basestate_vs_particles.png")
 
 
+def plot_sweep(folder):
+    import numpy as np
+
+    with open(os.path.join(folder, "sweep.json")) as f:
+        sweep = json.load(f)
+    for L in sorted({p["L_over_lambda"] for p in sweep["points"]}):
+        points = [p for p in sweep["points"] if p["L_over_lambda"] == L]
+        alphas = sorted({p["alpha"] for p in points})
+        alpha_ws = sorted({p["alpha_w"] for p in points})
+        grid = np.full((len(alpha_ws), len(alphas)), np.nan)
+        for p in points:
+            i, j = alphas.index(p["alpha"]), alpha_ws.index(p["alpha_w"])
+            value = p["indicator"] if np.isnan(grid[j, i]) else 0.5 * (grid[j, i] + p["indicator"])
+            grid[j, i] = value
+        fig, ax = plt.subplots(figsize=(6.4, 5.2))
+        def edges(v):
+            v = np.asarray(v, dtype=float)
+            if len(v) == 1:
+                return np.array([v[0] - 0.05, v[0] + 0.05])
+            mid = 0.5 * (v[1:] + v[:-1])
+            return np.concatenate([[v[0] - (mid[0] - v[0])], mid, [v[-1] + (v[-1] - mid[-1])]])
+        vmax = np.nanmax(np.abs(grid)) or 1.0
+        mesh = ax.pcolormesh(edges(alphas), edges(alpha_ws), grid, cmap="RdBu_r", vmin=-vmax, vmax=vmax)
+        fig.colorbar(mesh, ax=ax, label=r"$\langle|\omega|\rangle - \langle|\omega_0|\rangle$ [1/tau]")
+        conv = [p for p in points if p["convective"]]
+        ax.plot([p["alpha"] for p in conv], [p["alpha_w"] for p in conv], "o", color="k", ms=5,
+                label="convective (cells found)")
+        th = [t for t in sweep["thresholds"] if t["L_over_lambda"] == L and t["alpha_w_th"] is not None]
+        if th:
+            th.sort(key=lambda t: t["alpha"])
+            ax.errorbar([t["alpha"] for t in th], [t["alpha_w_th"] for t in th],
+                        yerr=[[t["alpha_w_th"] - t["alpha_w_th_low"] for t in th],
+                              [t["alpha_w_th_high"] - t["alpha_w_th"] for t in th]],
+                        color="green", marker="s", capsize=3, label=r"particle $\alpha_w^{th}$")
+        ax.set_xlabel(r"$\alpha$")
+        ax.set_ylabel(r"$\alpha_w$")
+        ax.set_title(f"L = {L:.4g} $\lambda$: vorticity indicator and onset", fontsize=10)
+        ax.legend(fontsize=8, loc="lower left")
+        save(fig, folder, f"map_L{L:.4g}.png")
+
+
 def main():
     if len(sys.argv) not in (2, 3):
         print("usage: zerog_plot.py DIR [PARTICLE_RUN_DIR]", file=sys.stderr)
@@ -188,6 +231,9 @@ def main():
     if os.path.exists(os.path.join(folder, "basestate.h5")):
         plot_fields(folder, "basestate.h5", "basestate_")
         drawn += 1
+    if os.path.exists(os.path.join(folder, "sweep.json")):
+        plot_sweep(folder)
+        drawn += 1
     if os.path.exists(os.path.join(folder, "comparison.json")):
         with open(os.path.join(folder, "comparison.json")) as f:
             sources = json.load(f)
@@ -200,7 +246,7 @@ def main():
             return 2
         plot_overlay(folder, run)
     if drawn == 0:
-        print(f"zerog plot: error: {folder}: nothing to plot (no coefficients.json, fields.h5, basestate.h5, comparison.json)",
+        print(f"zerog plot: error: {folder}: nothing to plot (no coefficients.json, fields.h5, basestate.h5, comparison.json, sweep.json)",
               file=sys.stderr)
         return 2
     return 0

@@ -352,6 +352,10 @@ TEST(Sweep, ResumesWithoutRerunningFinishedPoints) {
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_EQ(fs::last_write_time(kept), kept_time);
   EXPECT_EQ(without_timing(read_json_file(out / "sweep.json")), first);
+  ASSERT_EQ(run("plot " + out.string()).status, 0);
+  bool map = false;
+  for (const auto& f : fs::directory_iterator(out / "plots")) map = map || f.path().filename().string().rfind("map_L", 0) == 0;
+  EXPECT_TRUE(map);
 }
 
 TEST(Sweep, KilledSweepResumesToTheSameAggregate) {
