@@ -44,7 +44,7 @@ std::optional<nlohmann::json> finished_summary(const fs::path& folder) {
   if (!fs::exists(folder / "summary.json", ec)) return std::nullopt;
   try {
     auto j = read_json(folder / "summary.json");
-    if (j.contains("collisions") && j.contains("n_cells")) return j;
+    if (j.contains("collisions")) return j;
   } catch (const InputError&) {
   }
   return std::nullopt;  // damaged: rerun
@@ -146,6 +146,9 @@ nlohmann::json aggregate_sweep(const SweepPlan& plan, const fs::path& out) {
   for (const auto& p : plan.points) {
     auto s = finished_summary(out / "points" / p.name);
     if (!s) throw RuntimeFailure(fmt::format("sweep point {} is not finished", p.name));
+    if (!s->contains("n_cells"))
+      throw InputError(fmt::format("sweep point {} has no fields: its sample phase is too short for error bars; "
+                                   "lengthen particles.sample in the sweep's [set]", p.name));
     summaries.push_back(*s);
     if (p.alpha == 1.0 && p.alpha_w == 1.0)
       baseline[{p.L_over_lambda, p.replica}] = (*s)["mean_abs_vorticity"].get<double>(),
