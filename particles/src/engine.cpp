@@ -140,19 +140,20 @@ Engine::CellCoordinates Engine::coordinates(std::int32_t i) const {
   return c;
 }
 
+int Engine::neighbour_rows(int axis, int centre, std::array<int, 3>& rows) const {
+  int count = 0;
+  for (int o = -1; o <= 1; ++o) {
+    int x = centre + o;
+    if (settings_.walls[axis] == WallKind::periodic) x += x < 0 ? cells_ : (x >= cells_ ? -cells_ : 0);
+    else if (x < 0 || x >= cells_) continue;
+    rows[count++] = x;
+  }
+  return count;
+}
+
 template <typename Visit>
-void Engine::for_each_neighbour_cell(const CellCoordinates& c, Visit&& visit) const {
-  // The valid (wrapped or clipped) neighbouring rows of each axis, then their product,
-  // x fastest.
-  std::array<std::array<int, 3>, kDim> rows{};
-  std::array<int, kDim> count{};
-  for (int a = 0; a < kDim; ++a)
-    for (int o = -1; o <= 1; ++o) {
-      int x = c[a] + o;
-      if (settings_.walls[a] == WallKind::periodic) x += x < 0 ? cells_ : (x >= cells_ ? -cells_ : 0);
-      else if (x < 0 || x >= cells_) continue;
-      rows[a][count[a]++] = x;
-    }
+void Engine::for_each_cell_of(const std::array<std::array<int, 3>, kDim>& rows, const std::array<int, kDim>& count,
+                              Visit&& visit) const {
   if constexpr (kDim == 2) {
     for (int j = 0; j < count[1]; ++j) {
       const std::int32_t base = rows[1][j] * cells_;
@@ -167,6 +168,14 @@ void Engine::for_each_neighbour_cell(const CellCoordinates& c, Visit&& visit) co
       visit(cell_index(n));
     }
   }
+}
+
+template <typename Visit>
+void Engine::for_each_neighbour_cell(const CellCoordinates& c, Visit&& visit) const {
+  std::array<std::array<int, 3>, kDim> rows{};
+  std::array<int, kDim> count{};
+  for (int a = 0; a < kDim; ++a) count[a] = neighbour_rows(a, c[a], rows[a]);
+  for_each_cell_of(rows, count, visit);
 }
 
 void Engine::link(std::int32_t i, const CellCoordinates& cell) {
@@ -492,7 +501,7 @@ void Engine::cross_cell(std::int32_t i, int axis, int direction) {
   link(i, c);
   ++tally_.cell_crossings;
   // The layer of cells that just became neighbours: one step further along `axis`, and
-  // the three neighbouring rows (wrapped or clipped) along every other axis.
+  // the neighbouring rows (wrapped or clipped) along every other axis.
   int along = c[axis] + direction;
   if (settings_.walls[axis] == WallKind::periodic) along = (along + cells_) % cells_;
   else if (along < 0 || along >= cells_) along = -1;  // a wall: nothing beyond
@@ -500,30 +509,11 @@ void Engine::cross_cell(std::int32_t i, int axis, int direction) {
     std::array<std::array<int, 3>, kDim> rows{};
     std::array<int, kDim> count{};
     for (int a = 0; a < kDim; ++a) {
-      if (a == axis) {
-        rows[a][0] = along, count[a] = 1;
-        continue;
-      }
-      for (int o = -1; o <= 1; ++o) {
-        int x = c[a] + o;
-        if (settings_.walls[a] == WallKind::periodic) x = (x + cells_) % cells_;
-        else if (x < 0 || x >= cells_) continue;
-        rows[a][count[a]++] = x;
-      }
+      if (a == axis) rows[a][0] = along, count[a] = 1;
+      else count[a] = neighbour_rows(a, c[a], rows[a]);
     }
     const Vec ri = d.r, vi = d.v;
-    if constexpr (kDim == 2) {
-      for (int j = 0; j < count[1]; ++j)
-        for (int k = 0; k < count[0]; ++k) scan_cell(i, ri, vi, rows[1][j] * cells_ + rows[0][k]);
-    } else {
-      int total = 1;
-      for (int a = 0; a < kDim; ++a) total *= count[a];
-      for (int k = 0; k < total; ++k) {
-        CellCoordinates n{};
-        for (int a = 0, code = k; a < kDim; ++a) n[a] = rows[a][code % count[a]], code /= count[a];
-        scan_cell(i, ri, vi, cell_index(n));
-      }
-    }
+    for_each_cell_of(rows, count, [&](std::int32_t cell) { scan_cell(i, ri, vi, cell); });
   }
   plan_boundary(i);
   schedule(i);

@@ -134,6 +134,12 @@ class Engine {
   void cross_cell(std::int32_t i, int axis, int direction);
   std::int32_t cell_index(const CellCoordinates& c) const;
   CellCoordinates coordinates(std::int32_t i) const;
+  /// The coordinates next to and at `centre` along `axis` (wrapped or clipped); their count.
+  int neighbour_rows(int axis, int centre, std::array<int, 3>& rows) const;
+  /// Calls visit(cell index) for every combination of the given rows, x fastest.
+  template <typename Visit>
+  void for_each_cell_of(const std::array<std::array<int, 3>, kDim>& rows, const std::array<int, kDim>& count,
+                        Visit&& visit) const;
   /// Calls visit(cell index) for the cell and each neighbour (3^kDim, wrapped or clipped).
   template <typename Visit>
   void for_each_neighbour_cell(const CellCoordinates& cell, Visit&& visit) const;
