@@ -26,8 +26,6 @@ PetscErrorCode capture_error(MPI_Comm, int, const char*, const char*, PetscError
 
 }  // namespace
 
-std::string last_petsc_error() { return captured(); }
-
 void check_petsc(int code, const char* what, bool options) {
   if (code == 0) return;
   std::string message = captured();

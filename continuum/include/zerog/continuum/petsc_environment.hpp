@@ -15,11 +15,8 @@ class PetscEnvironment {
   ~PetscEnvironment();
 };
 
-/// The first message of PETSc's latest error (captured instead of printed once a
-/// PetscEnvironment exists), or empty.
-std::string last_petsc_error();
-
-/// Throws for a failed PETSc call: InputError when reading the options database failed
+/// Throws for a failed PETSc call (PETSc's own error report is captured, not printed, once
+/// a PetscEnvironment exists): InputError when reading the options database failed
 /// (the options after `--` are user input), RuntimeFailure otherwise; both carry PETSc's
 /// own message.
 void check_petsc(int code, const char* what, bool options = false);

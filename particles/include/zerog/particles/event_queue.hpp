@@ -28,7 +28,6 @@ class EventQueue {
     rebuild(0.0);
   }
   std::int32_t size() const { return static_cast<std::int32_t>(node_.size()); }
-  double time(std::int32_t id) const { return node_[id].time; }
 
   std::int32_t top() {
     settle();
