@@ -18,6 +18,8 @@ Action add_coefficients(CLI::App& app);
 Action add_plot(CLI::App& app);
 Action add_simulate(CLI::App& app);
 Action add_basestate(CLI::App& app);
+Action add_stability(CLI::App& app);
+Action add_threshold(CLI::App& app);
 
 Action add_compare(CLI::App& app);
 Action add_sweep(CLI::App& app);

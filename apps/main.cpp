@@ -47,6 +47,8 @@ int main(int argc, char** argv) {
                                    app::add_plot(app), app::add_compare(app), app::add_sweep(app)};
 #ifdef ZEROG_WITH_CONTINUUM
   actions.push_back(app::add_basestate(app));
+  actions.push_back(app::add_stability(app));
+  actions.push_back(app::add_threshold(app));
 #endif
   // Everything after `--` belongs to PETSc/SLEPc.
   int own = argc;

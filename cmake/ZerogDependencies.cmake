@@ -31,6 +31,7 @@ target_compile_definitions(zerog_hdf5 INTERFACE ${HDF5_C_DEFINITIONS})
 if(ZEROG_WITH_CONTINUUM)
   pkg_check_modules(PETSC REQUIRED IMPORTED_TARGET PETSc>=3.18)
   pkg_check_modules(SLEPC REQUIRED IMPORTED_TARGET SLEPc>=3.18)
+  find_package(Eigen3 3.4 REQUIRED NO_MODULE)
   find_package(SUNDIALS 6 REQUIRED COMPONENTS kinsol cvode nvecserial sunlinsoldense sunmatrixdense)
   # update-alternatives can silently repoint /usr/lib/petsc at a complex or 64-bit-index
   # build; the solvers are written for real doubles and 32-bit PetscInt.

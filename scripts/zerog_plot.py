@@ -11,6 +11,10 @@ With a particle run folder as a second argument (zerog plot DIR --particles RUN)
   comparison.json    ->  basestate_vs_particles.png for the folders it names (zerog compare)
   sweep.json         ->  map_L<L>.png per box: the vorticity indicator over (alpha, alpha_w),
                          convective points, and the particle threshold alpha_w_th(alpha)
+  stability.h5       ->  spectrum.png (eigenvalues by symmetry sector), modes.png (leading
+                         modes: T' with streamlines of u', and n')
+  summary.json of `zerog threshold` -> growth.png (leading growth rate along each scan),
+                         threshold.png (alpha_w_th(alpha) per box, or the critical sizes)
 """
 import json
 import os
@@ -216,6 +220,93 @@ def plot_sweep(folder):
         save(fig, folder, f"map_L{L:.4g}.png")
 
 
+SECTOR_COLOURS = {"even-x even-y": "C0", "odd-x even-y": "C1", "even-x odd-y": "C2", "odd-x odd-y": "C3",
+                  "mixed": "0.5"}
+
+
+def plot_stability(folder):
+    import numpy as np
+
+    grid, fields, units, params = load_fields(os.path.join(folder, "stability.h5"))
+    with open(os.path.join(folder, "summary.json")) as f:
+        summary = json.load(f)
+    ph = params["physics"]
+    label = f"L = {ph['L_over_lambda']:.4g} $\\lambda$, $\\alpha$ = {ph['alpha']:.4g}, $\\alpha_w$ = {ph['alpha_w']:.4g}"
+    fig, ax = plt.subplots(figsize=(6.4, 4.8))
+    for sector, colour in SECTOR_COLOURS.items():
+        modes = [m for m in summary["eigenvalues"] if m["sector"] == sector and not m["conserved"]]
+        if modes:
+            ax.plot([m["re"] for m in modes], [m["im"] for m in modes], "o", color=colour, label=sector)
+    for marker, quantity in (("kx", "particle number"), ("k+", "momentum")):
+        modes = [m for m in summary["eigenvalues"] if m["conserved"] == quantity]
+        if modes:
+            ax.plot([m["re"] for m in modes], [m["im"] for m in modes], marker, ms=9, label=f"changes the {quantity}")
+    ax.axvline(0, color="k", lw=0.6)
+    ax.set_xlabel(r"Re $s$ [1/$\tau$]")
+    ax.set_ylabel(r"Im $s$ [1/$\tau$]")
+    ax.set_title("spectrum nearest zero: " + label, fontsize=9)
+    ax.legend(fontsize=8)
+    save(fig, folder, "spectrum.png")
+
+    count = len([k for k in range(100) if f"mode{k}_T_re" in fields])
+    if count == 0:
+        return
+    x, y = grid["x_lambda"], grid["y_lambda"]
+    fig, axes = plt.subplots(count, 2, figsize=(9.6, 4.0 * count), squeeze=False, layout="constrained")
+    for k in range(count):
+        mode = params[f"mode{k}"]
+        name = f"mode {k}: s = {mode['re']:.4g} {mode['im']:+.4g} i / $\\tau$ ({mode['sector']})"
+        left, right = axes[k]
+        mesh = left.pcolormesh(x, y, fields[f"mode{k}_T_re"], cmap="RdBu_r", shading="auto")
+        fig.colorbar(mesh, ax=left, label="T' (real part)")
+        ux, uy = fields[f"mode{k}_ux_re"], fields[f"mode{k}_uy_re"]
+        if np.nanmax(np.hypot(ux, uy)) > 0:
+            left.streamplot(x, y, ux, uy, color="k", density=0.9, linewidth=0.6)
+        left.set_title(name, fontsize=8)
+        mesh = right.pcolormesh(x, y, fields[f"mode{k}_n_re"], cmap="PuOr_r", shading="auto")
+        fig.colorbar(mesh, ax=right, label="n' / n_bar (real part)")
+        for a in (left, right):
+            a.set_aspect("equal")
+            a.set_xlabel(r"x [$\lambda$]")
+            a.set_ylabel(r"y [$\lambda$]")
+    fig.suptitle("leading modes: " + label, fontsize=10)
+    save(fig, folder, "modes.png")
+
+
+def plot_threshold(folder, summary):
+    entries = summary.get("thresholds") or summary.get("critical_sizes") or []
+    fig, ax = plt.subplots(figsize=(6.4, 4.8))
+    for e in entries:
+        scan = sorted((s for s in e["scan"] if s["solved"]), key=lambda s: s["value"])
+        ax.plot([s["value"] for s in scan], [s["re"] for s in scan], ".-",
+                label=f"L = {e['L_over_lambda'] or 0:.4g}, $\\alpha$ = {e['alpha']:.3g}")
+    ax.axhline(0, color="k", lw=0.6)
+    parameter = entries[0]["parameter"] if entries else "alpha_w"
+    ax.set_xlabel(r"$\alpha_w$" if parameter == "alpha_w" else r"L / $\lambda$")
+    ax.set_ylabel(r"leading growth rate Re $s$ [1/$\tau$]")
+    ax.legend(fontsize=7, ncol=2)
+    ax.set_title("Navier-Stokes stability of the base state", fontsize=10)
+    save(fig, folder, "growth.png")
+    if "thresholds" not in summary:
+        return
+    fig, ax = plt.subplots(figsize=(6.4, 4.8))
+    for i, L in enumerate(sorted({e["L_over_lambda"] for e in entries})):
+        box = sorted((e for e in entries if e["L_over_lambda"] == L), key=lambda e: e["alpha"])
+        found = [e for e in box if e["alpha_w_th"] is not None]
+        ax.plot([e["alpha"] for e in found], [e["alpha_w_th"] for e in found], "s-", color=f"C{i}",
+                label=f"L = {L:.4g} $\\lambda$: $\\alpha_w^{{th}}$")
+        none = [e for e in box if e["alpha_w_th"] is None]
+        ax.plot([e["alpha"] for e in none], [1.02] * len(none), "v", color=f"C{i}", mfc="none",
+                label=f"L = {L:.4g} $\\lambda$: no threshold on [0, 1]" if none else None)
+    ax.set_xlim(0, 1.02)
+    ax.set_ylim(0, 1.06)
+    ax.set_xlabel(r"$\alpha$")
+    ax.set_ylabel(r"$\alpha_w^{th}$")
+    ax.legend(fontsize=8)
+    ax.set_title("Navier-Stokes onset threshold (open triangles: stable for every $\\alpha_w$)", fontsize=9)
+    save(fig, folder, "threshold.png")
+
+
 def main():
     if len(sys.argv) not in (2, 3):
         print("usage: zerog_plot.py DIR [PARTICLE_RUN_DIR]", file=sys.stderr)
@@ -234,6 +325,16 @@ def main():
     if os.path.exists(os.path.join(folder, "sweep.json")):
         plot_sweep(folder)
         drawn += 1
+    if os.path.exists(os.path.join(folder, "stability.h5")):
+        plot_stability(folder)
+        drawn += 1
+    summary_path = os.path.join(folder, "summary.json")
+    if os.path.exists(summary_path):
+        with open(summary_path) as f:
+            summary = json.load(f)
+        if summary.get("command") == "threshold":
+            plot_threshold(folder, summary)
+            drawn += 1
     if os.path.exists(os.path.join(folder, "comparison.json")):
         with open(os.path.join(folder, "comparison.json")) as f:
             sources = json.load(f)
@@ -246,7 +347,7 @@ def main():
             return 2
         plot_overlay(folder, run)
     if drawn == 0:
-        print(f"zerog plot: error: {folder}: nothing to plot (no coefficients.json, fields.h5, basestate.h5, comparison.json, sweep.json)",
+        print(f"zerog plot: error: {folder}: nothing to plot (no coefficients.json, fields.h5, basestate.h5, stability.h5, threshold summary, comparison.json, sweep.json)",
               file=sys.stderr)
         return 2
     return 0

@@ -5,9 +5,9 @@
 #include <cstdio>
 
 #include <gtest/gtest.h>
-#include <petscsys.h>
 
 #include "zerog/continuum/base_state.hpp"
+#include "zerog/continuum/petsc_environment.hpp"
 #include "zerog/core/case.hpp"
 #include "zerog/core/errors.hpp"
 
@@ -161,8 +161,6 @@ TEST(BaseState, RejectsAlphaWhereKappaMinusMuIsNotPositive) {
 
 int main(int argc, char** argv) {
   ::testing::InitGoogleTest(&argc, argv);
-  PetscInitialize(&argc, &argv, nullptr, nullptr);
-  const int result = RUN_ALL_TESTS();
-  PetscFinalize();
-  return result;
+  zerog::continuum::PetscEnvironment petsc;
+  return RUN_ALL_TESTS();
 }

@@ -202,6 +202,10 @@ void write_field_file(const fs::path& path, const FieldSet& set) {
       }
       if (!f.error.empty()) write_dataset(fields, f.name + "_err", f.error, dims);
     }
+    if (!set.series.empty()) {
+      Handle series(H5Gcreate2(file, "series", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose, "create /series");
+      for (const auto& [name, values] : set.series) write_dataset(series, name, values, {values.size()});
+    }
     check(H5Fflush(file, H5F_SCOPE_GLOBAL), "flush " + path.string());
   });
   fs::path sidecar = path;

@@ -7,6 +7,7 @@
 //   /grid/{x,y}_edges_{sigma,lambda}    cell edges
 //   /fields/NAME      [ny][nx] doubles, attribute "unit"
 //   /fields/NAME_err  its standard error, when known
+//   /series/NAME      1D doubles that are not on the grid (e.g. a spectrum), when any
 // and an XDMF sidecar (same name, .xmf) so ParaView opens it.
 #include <filesystem>
 #include <string>
@@ -43,6 +44,7 @@ struct FieldSet {
   FieldGrid grid;
   std::vector<Field> fields;
   nlohmann::json parameters = nlohmann::json::object();
+  std::vector<std::pair<std::string, std::vector<double>>> series;
 
   const Field* find(const std::string& name) const;
 };

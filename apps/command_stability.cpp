@@ -1,0 +1,66 @@
+#include <filesystem>
+
+#include <fmt/format.h>
+#include <mpi.h>
+
+#include "commands.hpp"
+#include "zerog/continuum/petsc_environment.hpp"
+#include "zerog/continuum/stability.hpp"
+#include "zerog/core/output.hpp"
+#include "zerog/core/version.hpp"
+
+namespace zerog::app {
+
+Action add_stability(CLI::App& app) {
+  auto* command = app.add_subcommand(
+      "stability",
+      "Linear stability of the base state (granular Navier-Stokes, MAC finite volumes on continuum.grid):\n"
+      "the eigenvalues nearest zero of s B q = A q with SLEPc shift-and-invert Krylov-Schur (options prefix stab_,\n"
+      "after --, e.g. -- -stab_eps_nev 24), growth rates and frequencies in 1/tau, by reflection-symmetry sector.\n"
+      "Writes DIR/stability.h5 (base state and leading modes) and summary.json");
+  auto options = std::make_shared<CaseOptions>();
+  struct Flags {
+    std::string out = "out/stability";
+    bool overwrite = false;
+    int nev = 8, modes = 4;
+  };
+  auto flags = std::make_shared<Flags>();
+  add_case_options(*command, *options);
+  command->add_option("--out", flags->out, "Output folder")->default_val("out/stability");
+  command->add_flag("--overwrite", flags->overwrite, "Reuse an --out folder that holds a finished run");
+  command->add_option("--nev", flags->nev, "Eigenvalues to compute (-stab_eps_nev overrides)")
+      ->default_val(8)->check(CLI::Range(1, 500));
+  command->add_option("--modes", flags->modes, "Leading modes written to stability.h5")
+      ->default_val(4)->check(CLI::Range(0, 100));
+  return [=] {
+    const Case c = options->load();
+    continuum::PetscEnvironment petsc(solver_options());
+    int rank = 0;
+    MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+    if (rank == 0) prepare_output_folder(flags->out, flags->overwrite);
+    const auto problem = continuum::FlowProblem::from_case(c);
+    const continuum::FlowGrid grid{c.continuum.grid[0], c.continuum.grid[1]};
+    const auto base = continuum::flow_base_state(problem, c, grid);
+    const auto spectrum = continuum::solve_stability(problem, grid, base, flags->nev);
+    const auto fields = continuum::spectrum_fields(spectrum, c, grid, base, flags->modes);
+    if (rank != 0) return 0;
+    write_field_file(std::filesystem::path(flags->out) / "stability.h5", fields);
+    auto summary = continuum::spectrum_json(spectrum);
+    summary.update({{"command", "stability"}, {"zerog_version", version()}, {"parameters", c.parameters},
+                    {"grid", {grid.nx, grid.ny}}, {"unknowns", spectrum.unknowns},
+                    {"wall_seconds", spectrum.seconds}, {"iterations", spectrum.iterations},
+                    {"rate_unit", "1/tau"}});
+    write_json_atomically(std::filesystem::path(flags->out) / "summary.json", summary);
+    fmt::print("{:>3}  {:>14}  {:>14}  {:<20} {:>9}\n", "", "Re s (1/tau)", "Im s (1/tau)", "sector", "residual");
+    for (std::size_t k = 0; k < spectrum.modes.size(); ++k) {
+      const auto& m = spectrum.modes[k];
+      const std::string note = !m.conserved.empty() ? "  changes the " + m.conserved
+                               : static_cast<int>(k) == spectrum.leading ? "  leading" : "";
+      fmt::print("{:>3}  {:>14.6e}  {:>14.6e}  {:<20} {:>9.1e}{}\n", k, m.re, m.im, m.sector, m.residual, note);
+    }
+    fmt::print("{} unknowns, {} eigenvalues in {:.3g} s\n", spectrum.unknowns, spectrum.modes.size(), spectrum.seconds);
+    return 0;
+  };
+}
+
+}  // namespace zerog::app

@@ -1,0 +1,141 @@
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+
+#include <fmt/format.h>
+#include <mpi.h>
+
+#include "commands.hpp"
+#include "zerog/continuum/petsc_environment.hpp"
+#include "zerog/continuum/threshold.hpp"
+#include "zerog/core/errors.hpp"
+#include "zerog/core/output.hpp"
+#include "zerog/core/version.hpp"
+
+namespace zerog::app {
+namespace {
+
+std::vector<double> evenly(double from, double to, int steps) {
+  std::vector<double> v;
+  for (int k = 0; k <= steps; ++k) v.push_back((from * (steps - k) + to * k) / steps);
+  return v;
+}
+
+}  // namespace
+
+Action add_threshold(CLI::App& app) {
+  auto* command = app.add_subcommand(
+      "threshold",
+      "Onset of the Navier-Stokes instability of the base state. For each --alpha and --box: alpha_w^th, where the\n"
+      "leading growth rate crosses zero (scan alpha_w from 1 down to 0 in --steps, then bisection to --tolerance),\n"
+      "with the critical mode's sector and frequency; or, with --critical-size, the box size L/lambda at which the\n"
+      "case's (alpha, alpha_w) turns unstable (scan --sizes upward). Grid: continuum.grid. Resumable: the same command\n"
+      "reuses the finished entries of DIR/thresholds.partial.json. Writes DIR/summary.json");
+  auto options = std::make_shared<CaseOptions>();
+  struct Flags {
+    std::string out = "out/threshold";
+    bool overwrite = false, critical_size = false;
+    std::vector<double> alpha, box, sizes{1, 2, 4, 8, 16, 32, 64};
+    int steps = 10, nev = 8;
+    double tolerance = 1e-3;
+  };
+  auto flags = std::make_shared<Flags>();
+  add_case_options(*command, *options);
+  command->add_option("--out", flags->out, "Output folder")->default_val("out/threshold");
+  command->add_flag("--overwrite", flags->overwrite, "Reuse an --out folder that holds a finished run");
+  command->add_option("--alpha", flags->alpha, "Values of alpha (default: the case's)")
+      ->delimiter(',')->check(CLI::Range(0.0, 1.0));
+  command->add_option("--box", flags->box, "Box sizes L/lambda (default: the case's)")
+      ->delimiter(',')->check(CLI::PositiveNumber);
+  command->add_option("--steps", flags->steps, "Scan steps of alpha_w over [0, 1]")->default_val(10)->check(CLI::Range(1, 1000));
+  command->add_option("--tolerance", flags->tolerance, "Bracket width at which the bisection stops")
+      ->default_val(1e-3)->check(CLI::Range(1e-8, 1.0));
+  command->add_option("--nev", flags->nev, "Eigenvalues per solve")->default_val(8)->check(CLI::Range(1, 500));
+  command->add_flag("--critical-size", flags->critical_size,
+                    "Find the critical L/lambda at the case's (alpha, alpha_w) instead of alpha_w^th");
+  command->add_option("--sizes", flags->sizes, "L/lambda scanned upward by --critical-size")
+      ->delimiter(',')->check(CLI::PositiveNumber);
+  return [=] {
+    const Case c = options->load();
+    continuum::PetscEnvironment petsc(solver_options());
+    int rank = 0;
+    MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+    const std::filesystem::path out(flags->out);
+    if (rank == 0) prepare_output_folder(out, flags->overwrite);
+    auto with = [&](std::vector<std::pair<std::string, double>> set) {
+      CaseOptions o = *options;
+      for (const auto& [key, value] : set) o.set.push_back(fmt::format("{}={:.17g}", key, value));
+      return o.load();
+    };
+    const auto alphas = flags->alpha.empty() ? std::vector<double>{c.physics.alpha} : flags->alpha;
+    const auto boxes = flags->box.empty() ? std::vector<double>{c.derived.L_over_lambda} : flags->box;
+    for (double a : alphas)
+      if (a <= 0) throw InputError(fmt::format("--alpha {}: accepted 0 < alpha <= 1", a));
+
+    // Finished entries of an interrupted run with the same case are reused.
+    const auto partial_path = out / "thresholds.partial.json";
+    nlohmann::json partial{{"parameters", c.parameters}, {"critical_size", flags->critical_size},
+                           {"grid", c.continuum.grid}, {"entries", nlohmann::json::object()}};
+    if (std::filesystem::exists(partial_path)) {
+      const auto previous = read_json(partial_path);
+      if (previous.value("parameters", nlohmann::json()) == c.parameters &&
+          previous.value("critical_size", false) == flags->critical_size)
+        partial["entries"] = previous["entries"];
+    }
+    const auto start = std::chrono::steady_clock::now();
+    nlohmann::json entries = nlohmann::json::array();
+    for (double L : boxes)
+      for (double a : alphas) {
+        const std::string key = fmt::format("L={:.12g} alpha={:.12g}", L, a);
+        nlohmann::json entry;
+        if (partial["entries"].contains(key)) {
+          entry = partial["entries"][key];
+        } else {
+          const auto entry_start = std::chrono::steady_clock::now();
+          continuum::Onset onset;
+          if (flags->critical_size) {
+            onset = continuum::find_onset(
+                [&](double size) { return with({{"physics.L_over_lambda", size}, {"physics.alpha", a}}); },
+                "L_over_lambda", flags->sizes, flags->tolerance * flags->sizes.front(), flags->nev);
+          } else {
+            onset = continuum::find_onset(
+                [&](double aw) { return with({{"physics.L_over_lambda", L}, {"physics.alpha", a}, {"physics.alpha_w", aw}}); },
+                "alpha_w", evenly(1.0, 0.0, flags->steps), flags->tolerance, flags->nev);
+          }
+          entry = continuum::onset_json(onset);
+          entry["L_over_lambda"] = flags->critical_size ? entry["value"] : nlohmann::json(L);
+          entry["alpha"] = a;
+          if (flags->critical_size) {
+            entry["alpha_w"] = c.physics.alpha_w;
+          } else {
+            entry["alpha_w_th"] = entry["value"];
+            entry["alpha_w_th_low"] = onset.value ? nlohmann::json(onset.high) : nlohmann::json(nullptr);
+            entry["alpha_w_th_high"] = onset.value ? nlohmann::json(onset.low) : nlohmann::json(nullptr);
+          }
+          entry["wall_seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - entry_start).count();
+          partial["entries"][key] = entry;
+          if (rank == 0) write_json_atomically(partial_path, partial);
+        }
+        if (rank == 0) {
+          const auto& v = entry["value"];
+          fmt::print(stderr, "L/lambda = {:.6g}, alpha = {:.6g}: {}{}\n", L, a, entry["status"].get<std::string>(),
+                     v.is_null() ? "" : fmt::format(" at {} = {:.6g} ({}, frequency {:.4g} / tau)",
+                                                    entry["parameter"].get<std::string>(), v.get<double>(),
+                                                    entry["sector"].get<std::string>(), entry["frequency"].get<double>()));
+        }
+        entries.push_back(entry);
+      }
+    if (rank != 0) return 0;
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    write_json_atomically(out / "summary.json",
+                          {{"command", "threshold"}, {"zerog_version", version()}, {"parameters", c.parameters},
+                           {"grid", c.continuum.grid}, {"critical_size", flags->critical_size},
+                           {flags->critical_size ? "critical_sizes" : "thresholds", entries},
+                           {"wall_seconds", seconds}, {"rate_unit", "1/tau"}});
+    std::filesystem::remove(partial_path);
+    fmt::print("{} entries in {:.1f} s: {}/summary.json\n", entries.size(), seconds, flags->out);
+    return 0;
+  };
+}
+
+}  // namespace zerog::app

@@ -1,0 +1,96 @@
+#include "zerog/continuum/threshold.hpp"
+
+#include <cmath>
+
+#include <fmt/format.h>
+
+#include "zerog/continuum/stability.hpp"
+#include "zerog/core/errors.hpp"
+
+namespace zerog::continuum {
+
+GrowthSample leading_growth(const Case& c, int nev) {
+  GrowthSample sample;
+  try {
+    const auto problem = FlowProblem::from_case(c);
+    const FlowGrid grid{c.continuum.grid[0], c.continuum.grid[1]};
+    const auto spectrum = solve_stability(problem, grid, flow_base_state(problem, c, grid), nev);
+    if (spectrum.leading < 0) {
+      sample.failure = "no eigenvalue converged apart from the particle-number mode";
+      return sample;
+    }
+    const auto& m = spectrum.modes[static_cast<std::size_t>(spectrum.leading)];
+    sample.solved = true, sample.re = m.re, sample.im = m.im, sample.sector = m.sector;
+  } catch (const RuntimeFailure& e) {
+    sample.failure = e.what();  // no base state here (a fold, or kappa* - mu* <= 0)
+  }
+  return sample;
+}
+
+Onset find_onset(const std::function<Case(double)>& make_case, const std::string& parameter,
+                 const std::vector<double>& values, double tolerance, int nev) {
+  Onset onset;
+  onset.parameter = parameter;
+  auto evaluate = [&](double v) {
+    auto s = leading_growth(make_case(v), nev);
+    s.value = v;
+    onset.scan.push_back(s);
+    if (s.solved && (!onset.least_stable.solved || s.re > onset.least_stable.re)) onset.least_stable = s;
+    return s;
+  };
+  std::optional<GrowthSample> stable;
+  for (double v : values) {
+    const auto s = evaluate(v);
+    if (!s.solved) {
+      onset.status = fmt::format("no growth rate at {} = {:.6g} ({}); scan stopped there", parameter, v, s.failure);
+      return onset;
+    }
+    if (s.re <= 0) {
+      stable = s;
+      continue;
+    }
+    if (!stable) {
+      onset.status = fmt::format("unstable already at {} = {:.6g}, the stable end of the range", parameter, v);
+      return onset;
+    }
+    GrowthSample low = *stable, high = s;
+    while (std::abs(high.value - low.value) >= tolerance) {
+      const auto mid = evaluate(0.5 * (low.value + high.value));
+      if (!mid.solved) {
+        onset.status = fmt::format("no growth rate at {} = {:.6g} inside the bracket ({})", parameter, mid.value, mid.failure);
+        return onset;
+      }
+      (mid.re > 0 ? high : low) = mid;
+    }
+    // The zero of the straight line through the bracket's ends.
+    onset.value = low.value + (high.value - low.value) * (-low.re) / (high.re - low.re);
+    onset.low = low.value, onset.high = high.value;
+    onset.sector = high.sector, onset.frequency = std::abs(high.im);
+    onset.status = "threshold";
+    return onset;
+  }
+  onset.status = "stable on the whole range";
+  return onset;
+}
+
+nlohmann::json onset_json(const Onset& onset) {
+  auto sample = [](const GrowthSample& s) {
+    nlohmann::json j{{"value", s.value}, {"solved", s.solved}};
+    if (s.solved) j.update({{"re", s.re}, {"im", s.im}, {"sector", s.sector}});
+    else j["failure"] = s.failure;
+    return j;
+  };
+  nlohmann::json scan = nlohmann::json::array();
+  for (const auto& s : onset.scan) scan.push_back(sample(s));
+  nlohmann::json j{{"parameter", onset.parameter}, {"status", onset.status}, {"scan", scan},
+                   {"least_stable", onset.least_stable.solved ? sample(onset.least_stable) : nlohmann::json(nullptr)}};
+  if (onset.value) {
+    j.update({{"value", *onset.value}, {"low", onset.low}, {"high", onset.high}, {"sector", onset.sector},
+              {"frequency", onset.frequency}});
+  } else {
+    j.update({{"value", nullptr}, {"sector", nullptr}, {"frequency", nullptr}});
+  }
+  return j;
+}
+
+}  // namespace zerog::continuum
