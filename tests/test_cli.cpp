@@ -184,10 +184,12 @@ nlohmann::json read_json_file(const fs::path& file) {
   return nlohmann::json::parse(in);
 }
 
-nlohmann::json read_summary(const fs::path& folder) {
-  std::ifstream in(folder / "summary.json");
+nlohmann::json read_summary_file(const fs::path& path) {
+  std::ifstream in(path);
   return nlohmann::json::parse(in);
 }
+
+nlohmann::json read_summary(const fs::path& folder) { return read_summary_file(folder / "summary.json"); }
 
 TEST(Simulate, SummaryHasEveryKeyAndTheBudgetCloses) {
   const fs::path out = fs::temp_directory_path() / "zerog_cli_simulate";
@@ -303,6 +305,85 @@ TEST(Basestate, NoSolutionIsAFailureWithTheReason) {
           (fs::temp_directory_path() / "zerog_cli_singular").string());
   EXPECT_EQ(r.status, 1) << r.output;
   EXPECT_NE(r.output.find("kappa* - mu*"), std::string::npos) << r.output;
+}
+
+TEST(Stability, WritesSpectrumModesAndPlotsAndTakesSlepcOptions) {
+  const fs::path out = fs::temp_directory_path() / "zerog_cli_stability";
+  fs::remove_all(out);
+  const auto file = write_case("stab.toml", kValid).string();
+  auto r = run("stability " + file + " --set continuum.grid=[24,24] --out " + out.string() + " -- -stab_eps_nev 12");
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto s = read_summary(out);
+  EXPECT_GE(s["eigenvalues"].size(), 12u);
+  ASSERT_TRUE(s["leading"].is_object());
+  for (const char* key : {"re", "im", "sector", "residual", "conserved"}) EXPECT_TRUE(s["leading"].contains(key)) << key;
+  int zero_modes = 0;
+  for (const auto& m : s["eigenvalues"]) zero_modes += m["conserved"] == "particle number";
+  EXPECT_EQ(zero_modes, 1);
+  EXPECT_TRUE(fs::exists(out / "stability.h5") && fs::exists(out / "stability.xmf"));
+  ASSERT_EQ(run("plot " + out.string()).status, 0);
+  for (const char* png : {"spectrum.png", "modes.png"}) EXPECT_TRUE(fs::exists(out / "plots" / png)) << png;
+  r = run("stability " + file + " --set continuum.grid=[8,8] --overwrite --out " + out.string() + " -- -stab_st_type nonsense");
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("options after --"), std::string::npos) << r.output;
+}
+
+TEST(Stability, BadInputExitsTwo) {
+  const auto file = write_case("stab_bad.toml", kValid).string();
+  const std::string out = " --overwrite --out " + (fs::temp_directory_path() / "zerog_cli_stability_bad").string();
+  auto r = run("stability " + file + " --set continuum.grid=[2,2]" + out);
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("continuum.grid = [2, 2]"), std::string::npos) << r.output;
+  r = run("stability " + file + " --set walls.y=periodic --set walls.x=inelastic" + out);
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("physics.alpha_w = 0.6"), std::string::npos) << r.output;
+  r = run("threshold " + file + " --alpha 0" + out);
+  EXPECT_EQ(r.status, 2) << r.output;
+}
+
+TEST(Threshold, KilledSearchResumesWithoutRedoingFinishedEntries) {
+  const auto file = write_case("threshold.toml", kValid).string();
+  const fs::path whole = fs::temp_directory_path() / "zerog_cli_threshold_whole",
+                 killed = fs::temp_directory_path() / "zerog_cli_threshold_killed";
+  fs::remove_all(whole);
+  fs::remove_all(killed);
+  const std::string options = " --alpha 0.8,0.9,1 --steps 4 --set continuum.grid=[24,24]";
+  ASSERT_EQ(run("threshold " + file + options + " --out " + whole.string()).status, 0);
+
+  const std::string exe = ZEROG_EXE, out = killed.string();
+  std::vector<std::string> args{exe, "threshold", file, "--alpha", "0.8,0.9,1", "--steps", "4", "--set",
+                                "continuum.grid=[24,24]", "--out", out};
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  pid_t child = 0;
+  ASSERT_EQ(posix_spawn(&child, exe.c_str(), nullptr, nullptr, argv.data(), environ), 0);
+  const auto partial = killed / "thresholds.partial.json";
+  for (int wait = 0; wait < 3000 && !fs::exists(partial); ++wait) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  kill(child, SIGKILL);
+  int status = 0;
+  waitpid(child, &status, 0);
+  ASSERT_TRUE(fs::exists(partial)) << "no entry finished before the kill";
+  ASSERT_FALSE(fs::exists(killed / "summary.json")) << "the search finished before the kill: make it longer";
+  const auto before = read_summary_file(partial)["entries"];
+
+  ASSERT_EQ(run("threshold " + file + options + " --out " + out).status, 0);
+  const auto a = read_summary(whole)["thresholds"], b = read_summary(killed)["thresholds"];
+  ASSERT_EQ(a.size(), 3u);
+  ASSERT_EQ(b.size(), 3u);
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    auto x = a[k], y = b[k];
+    x.erase("wall_seconds"), y.erase("wall_seconds");
+    EXPECT_EQ(x, y) << k;  // same numbers: the search is deterministic
+  }
+  for (const auto& [key, entry] : before.items()) {  // finished entries reused, not recomputed
+    bool found = false;
+    for (const auto& e : b) found |= e["wall_seconds"] == entry["wall_seconds"];
+    EXPECT_TRUE(found) << key;
+  }
+  EXPECT_FALSE(fs::exists(partial));
+  ASSERT_EQ(run("plot " + out).status, 0);
+  for (const char* png : {"growth.png", "threshold.png"}) EXPECT_TRUE(fs::exists(killed / "plots" / png)) << png;
 }
 
 TEST(Compare, EquilibriumParticlesAgreeWithTheUniformBaseState) {

@@ -10,6 +10,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <gtest/gtest.h>
+#include <petscsys.h>
 
 #include "zerog/continuum/stability.hpp"
 #include "zerog/continuum/threshold.hpp"
@@ -172,6 +173,30 @@ TEST(Stability, OnsetSearchReportsAStableRangeWithoutInventingAThreshold) {
   EXPECT_EQ(onset.scan.size(), 3u);
   ASSERT_TRUE(onset.least_stable.solved);
   EXPECT_LT(onset.least_stable.re, 0.0);
+}
+
+TEST(Stability, ShiftInvertFindsTheLeadingEigenvalueOfTheWholeSpectrum) {
+  // The eigenvalues nearest zero must include the one of largest real part. In the small
+  // box the band of density modes (s near -p / eta) lies nearer zero than the hydrodynamic
+  // modes, so check against every eigenvalue of the pencil (dense LAPACK, 12^2 grid).
+  const auto c = make_case("inelastic", "thermal", 0.6, 0.3, 1.875);
+  const auto p = internal(c);
+  const FlowGrid g{12, 12};
+  const auto base = flow_base_state(p, c, g);
+  const auto nearest = solve_stability(p, g, base, 8);
+  PetscOptionsSetValue(nullptr, "-stab_eps_type", "lapack");
+  PetscOptionsSetValue(nullptr, "-stab_st_type", "shift");
+  PetscOptionsSetValue(nullptr, "-stab_eps_which", "largest_real");
+  const auto all = solve_stability(p, g, base, static_cast<int>(g.size()));
+  for (const char* name : {"-stab_eps_type", "-stab_st_type", "-stab_eps_which"}) PetscOptionsClearValue(nullptr, name);
+  ASSERT_GE(nearest.leading, 0);
+  ASSERT_GE(all.leading, 0);
+  const auto& a = nearest.modes[nearest.leading];
+  const auto& b = all.modes[all.leading];
+  std::printf("leading: shift-invert %.10f%+.10fi, whole spectrum (%zu eigenvalues) %.10f%+.10fi\n", a.re, a.im,
+              all.modes.size(), b.re, b.im);
+  EXPECT_GT(all.modes.size(), g.size() / 2);
+  EXPECT_NEAR(a.re, b.re, 1e-8 * std::abs(b.re));
 }
 
 /// The leading eigenvalue (the least stable mode that keeps the particle number) at

@@ -38,22 +38,20 @@ Onset find_onset(const std::function<Case(double)>& make_case, const std::string
     if (s.solved && (!onset.least_stable.solved || s.re > onset.least_stable.re)) onset.least_stable = s;
     return s;
   };
-  std::optional<GrowthSample> stable;
+  // The whole scan first (the growth-rate curve is part of the result), then the first
+  // stable-to-unstable change bracketed.
+  std::vector<GrowthSample> samples;
   for (double v : values) {
-    const auto s = evaluate(v);
-    if (!s.solved) {
-      onset.status = fmt::format("no growth rate at {} = {:.6g} ({}); scan stopped there", parameter, v, s.failure);
-      return onset;
+    samples.push_back(evaluate(v));
+    if (!samples.back().solved) {
+      onset.status = fmt::format("no growth rate at {} = {:.6g} ({}); scan stopped there", parameter, v,
+                                 samples.back().failure);
+      break;
     }
-    if (s.re <= 0) {
-      stable = s;
-      continue;
-    }
-    if (!stable) {
-      onset.status = fmt::format("unstable already at {} = {:.6g}, the stable end of the range", parameter, v);
-      return onset;
-    }
-    GrowthSample low = *stable, high = s;
+  }
+  for (std::size_t k = 1; k < samples.size(); ++k) {
+    if (!samples[k].solved || !(samples[k - 1].re <= 0 && samples[k].re > 0)) continue;
+    GrowthSample low = samples[k - 1], high = samples[k];
     while (std::abs(high.value - low.value) >= tolerance) {
       const auto mid = evaluate(0.5 * (low.value + high.value));
       if (!mid.solved) {
@@ -69,7 +67,12 @@ Onset find_onset(const std::function<Case(double)>& make_case, const std::string
     onset.status = "threshold";
     return onset;
   }
-  onset.status = "stable on the whole range";
+  if (!onset.status.empty()) return onset;
+  if (!samples.empty() && samples.front().re > 0)
+    onset.status = fmt::format("unstable already at {} = {:.6g}, the stable end of the range, and no stable-to-unstable "
+                               "change after it", parameter, samples.front().value);
+  else
+    onset.status = "stable on the whole range";
   return onset;
 }
 

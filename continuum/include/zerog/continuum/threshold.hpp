@@ -36,9 +36,9 @@ struct Onset {
 /// The leading eigenvalue of the case (base state, then spectrum with `nev` eigenvalues).
 GrowthSample leading_growth(const Case& c, int nev);
 
-/// Scans `values` in order (the first one expected stable) with `make_case(value)`; at the
-/// first sign change bisects to |high - low| < tolerance. A point without a base state ends
-/// the scan (reported in `status`).
+/// Scans all `values` in order (the first one expected stable) with `make_case(value)`, then
+/// bisects the first stable-to-unstable change to |high - low| < tolerance. A point without
+/// a base state ends the scan (reported in `status`).
 Onset find_onset(const std::function<Case(double)>& make_case, const std::string& parameter,
                  const std::vector<double>& values, double tolerance, int nev);
 
