@@ -9,26 +9,67 @@
 #include "zerog/core/output.hpp"
 #include "zerog/core/version.hpp"
 #include "zerog/coupling/compare.hpp"
+#ifdef ZEROG_WITH_CONTINUUM
+#include <mpi.h>
+
+#include "zerog/continuum/petsc_environment.hpp"
+#include "zerog/coupling/sweep_comparison.hpp"
+#endif
 
 namespace zerog::app {
 
 Action add_compare(CLI::App& app) {
   auto* command = app.add_subcommand(
       "compare",
-      "Particle fields (RUN_DIR/fields.h5) against a continuum base state on the same bins\n"
-      "(BASE_DIR/basestate_bins.h5): relative differences of T and n in the bulk and along each wall.\n"
-      "Writes DIR/comparison.json, summary.json, report.md and plots/basestate_vs_particles.png");
+      "zerog compare RUN_DIR BASE_DIR: particle fields (RUN_DIR/fields.h5) against a continuum base state on the\n"
+      "same bins (BASE_DIR/basestate_bins.h5): relative differences of T and n in the bulk and along each wall.\n"
+      "Writes DIR/comparison.json, summary.json, report.md and plots/basestate_vs_particles.png.\n"
+      "zerog compare SWEEP_DIR: every point of a finished sweep against its base state, and the particle onset\n"
+      "thresholds beside the Navier-Stokes ones (computed, or read from --continuum THRESHOLD_DIR). Writes\n"
+      "DIR/summary.json, report.md, plots/map_L<L>.png and plots/fields_vs_knudsen.png");
   struct Options {
-    std::string run, base, out = "out/compare";
+    std::string run, base, out = "out/compare", continuum;
     bool overwrite = false;
+    int grid = 0, steps = 10, nev = 8;
   };
   auto o = std::make_shared<Options>();
-  command->add_option("run", o->run, "Particle run folder (zerog simulate)")->required();
-  command->add_option("base", o->base, "Base-state folder (zerog basestate)")->required();
+  command->add_option("run", o->run, "Particle run folder (zerog simulate), or a sweep folder (zerog sweep)")->required();
+  command->add_option("base", o->base, "Base-state folder (zerog basestate), for a single run");
   command->add_option("--out", o->out, "Output folder")->default_val("out/compare");
   command->add_flag("--overwrite", o->overwrite, "Reuse an --out folder that holds a finished comparison");
+  command->add_option("--continuum", o->continuum, "Sweep: a zerog threshold folder with the continuum thresholds");
+  command->add_option("--continuum-grid", o->grid, "Sweep: continuum grid side (default: the case's continuum.grid)")
+      ->check(CLI::Range(4, 4096));
+  command->add_option("--steps", o->steps, "Sweep: alpha_w scan steps of the continuum threshold search")
+      ->default_val(10)->check(CLI::Range(1, 1000));
+  command->add_option("--nev", o->nev, "Sweep: eigenvalues per continuum solve")->default_val(8)->check(CLI::Range(1, 500));
   return [=] {
     namespace fs = std::filesystem;
+    if (o->base.empty()) {
+      if (!fs::exists(fs::path(o->run) / "sweep.json"))
+        throw InputError(fmt::format("{}: neither a sweep folder (sweep.json) nor, without BASE_DIR, comparable", o->run));
+#ifdef ZEROG_WITH_CONTINUUM
+      continuum::PetscEnvironment petsc(solver_options());
+      int rank = 0;
+      MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+      if (rank == 0) prepare_output_folder(o->out, o->overwrite);
+      coupling::SweepComparisonSettings settings;
+      settings.sweep = o->run;
+      if (!o->continuum.empty()) settings.continuum = o->continuum;
+      if (o->grid > 0) settings.grid = std::array<int, 2>{o->grid, o->grid};
+      settings.steps = o->steps, settings.nev = o->nev;
+      const auto result = coupling::compare_sweep(settings);
+      if (rank != 0) return 0;
+      const fs::path out = o->out;
+      write_text_atomically(out / "report.md", coupling::sweep_report(result));
+      write_json_atomically(out / "summary.json", result);
+      if (run_plot_script({o->out}) != 0) throw RuntimeFailure("the comparison figures could not be drawn");
+      fmt::print("report: {}\n", (out / "report.md").string());
+      return 0;
+#else
+      throw InputError("zerog compare SWEEP_DIR needs the continuum solvers (built with -DZEROG_WITH_CONTINUUM=OFF)");
+#endif
+    }
     const fs::path fields = fs::path(o->run) / "fields.h5", bins = fs::path(o->base) / "basestate_bins.h5";
     if (!fs::exists(fields)) throw InputError(fmt::format("{}: no fields.h5 (a particle run folder is expected)", o->run));
     if (!fs::exists(bins)) throw InputError(fmt::format("{}: no basestate_bins.h5 (a base-state folder is expected)", o->base));

@@ -14,7 +14,7 @@ Action add_sweep(CLI::App& app) {
       "sweep",
       "A grid of particle runs over (L/lambda, alpha, alpha_w) with replicas, from one base case;\n"
       "spread over MPI ranks (mpirun -n K zerog sweep ...), resumable (the same command continues a\n"
-      "killed sweep; finished points are never rerun). Writes DIR/points/*/ and DIR/sweep.json");
+      "killed sweep; finished points are never rerun). Writes DIR/points/*/, DIR/sweep.json and DIR/sweep.h5");
   struct Options {
     std::string file, out = "out/sweep";
     bool quiet = false;
@@ -41,7 +41,8 @@ Action add_sweep(CLI::App& app) {
     if (rank == 0) {
       const auto aggregate = coupling::aggregate_sweep(plan, o->out);
       write_json_atomically(std::filesystem::path(o->out) / "sweep.json", aggregate);
-      fmt::print("{} points; sweep: {}/sweep.json\n", aggregate["points"].size(), o->out);
+      coupling::write_sweep_table(std::filesystem::path(o->out) / "sweep.h5", aggregate);
+      fmt::print("{} points; sweep: {}/sweep.json and sweep.h5\n", aggregate["points"].size(), o->out);
     }
     return 0;
   };

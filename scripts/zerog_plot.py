@@ -11,6 +11,8 @@ With a particle run folder as a second argument (zerog plot DIR --particles RUN)
   comparison.json    ->  basestate_vs_particles.png for the folders it names (zerog compare)
   sweep.json         ->  map_L<L>.png per box: the vorticity indicator over (alpha, alpha_w),
                          convective points, and the particle threshold alpha_w_th(alpha)
+  summary.json of `zerog compare SWEEP_DIR` -> the same maps with the Navier-Stokes threshold
+                         line (or its absence), and fields_vs_knudsen.png
   stability.h5       ->  spectrum.png (eigenvalues by symmetry sector), modes.png (leading
                          modes: T' with streamlines of u', and n')
   summary.json of `zerog threshold` -> growth.png (leading growth rate along each scan),
@@ -179,11 +181,10 @@ def plot_overlay(folder, run, target=None):
     save(fig, target or folder, "basestate_vs_particles.png")
 
 
-def plot_sweep(folder):
+def plot_sweep(folder, sweep, continuum=None):
+    """Indicator maps per box; `continuum`: {(L, alpha): threshold entry} of `zerog threshold`."""
     import numpy as np
 
-    with open(os.path.join(folder, "sweep.json")) as f:
-        sweep = json.load(f)
     for L in sorted({p["L_over_lambda"] for p in sweep["points"]}):
         points = [p for p in sweep["points"] if p["L_over_lambda"] == L]
         alphas = sorted({p["alpha"] for p in points})
@@ -213,11 +214,43 @@ def plot_sweep(folder):
                         yerr=[[t["alpha_w_th"] - t["alpha_w_th_low"] for t in th],
                               [t["alpha_w_th_high"] - t["alpha_w_th"] for t in th]],
                         color="green", marker="s", capsize=3, label=r"particle $\alpha_w^{th}$")
+        if continuum is not None:
+            lines = sorted((a, t) for (box, a), t in continuum.items() if abs(box - L) < 1e-9 * (1 + L))
+            found = [(a, t["value"]) for a, t in lines if t["value"] is not None]
+            if found:
+                ax.plot([a for a, _ in found], [v for _, v in found], "D--", color="purple",
+                        label=r"Navier-Stokes $\alpha_w^{th}$")
+            none = [a for a, t in lines if t["value"] is None]
+            if none:
+                ax.plot(none, [1.0] * len(none), "v", color="purple", mfc="none", ms=8,
+                        label="Navier-Stokes: no threshold on [0, 1]")
         ax.set_xlabel(r"$\alpha$")
         ax.set_ylabel(r"$\alpha_w$")
         ax.set_title(f"L = {L:.4g} $\lambda$: vorticity indicator and onset", fontsize=10)
         ax.legend(fontsize=8, loc="lower left")
         save(fig, folder, f"map_L{L:.4g}.png")
+
+
+def plot_sweep_comparison(folder, result):
+    continuum = {(t["L_over_lambda"], t["alpha"]): t["continuum"] for t in result["thresholds"]}
+    sweep = {"points": result["points"], "thresholds": [t["particles"] for t in result["thresholds"]]}
+    plot_sweep(folder, sweep, continuum)
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.4), layout="constrained")
+    markers = {"bulk": "o", "bottom": "s", "left": "^"}
+    for ax, field in zip(axes, ("T", "n")):
+        for region, marker in markers.items():
+            pts = [p for p in result["points"] if p["fields"] is not None]
+            ax.errorbar([p["knudsen"] * (1 + 0.04 * (p["alpha_w"] - 0.5)) for p in pts],
+                        [100 * p["fields"][field][region]["relative_difference"] for p in pts],
+                        yerr=[100 * p["fields"][field][region]["error"] for p in pts], fmt=marker, ms=4,
+                        capsize=2, label=region, alpha=0.8)
+        ax.axhline(0, color="k", lw=0.6)
+        ax.set_xscale("log")
+        ax.set_xlabel(r"Knudsen number $\lambda / L$ (points spread by $\alpha_w$)")
+        ax.set_ylabel(f"({field} particles - {field} continuum) / {field} continuum [%]")
+        ax.legend(fontsize=8)
+    fig.suptitle("particle fields against the Navier-Stokes base state, every sweep point", fontsize=10)
+    save(fig, folder, "fields_vs_knudsen.png")
 
 
 SECTOR_COLOURS = {"even-x even-y": "C0", "odd-x even-y": "C1", "even-x odd-y": "C2", "odd-x odd-y": "C3",
@@ -323,7 +356,8 @@ def main():
         plot_fields(folder, "basestate.h5", "basestate_")
         drawn += 1
     if os.path.exists(os.path.join(folder, "sweep.json")):
-        plot_sweep(folder)
+        with open(os.path.join(folder, "sweep.json")) as f:
+            plot_sweep(folder, json.load(f))
         drawn += 1
     if os.path.exists(os.path.join(folder, "stability.h5")):
         plot_stability(folder)
@@ -334,6 +368,9 @@ def main():
             summary = json.load(f)
         if summary.get("command") == "threshold":
             plot_threshold(folder, summary)
+            drawn += 1
+        if summary.get("command") == "compare" and summary.get("kind") == "sweep":
+            plot_sweep_comparison(folder, summary)
             drawn += 1
     if os.path.exists(os.path.join(folder, "comparison.json")):
         with open(os.path.join(folder, "comparison.json")) as f:

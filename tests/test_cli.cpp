@@ -184,12 +184,7 @@ nlohmann::json read_json_file(const fs::path& file) {
   return nlohmann::json::parse(in);
 }
 
-nlohmann::json read_summary_file(const fs::path& path) {
-  std::ifstream in(path);
-  return nlohmann::json::parse(in);
-}
-
-nlohmann::json read_summary(const fs::path& folder) { return read_summary_file(folder / "summary.json"); }
+nlohmann::json read_summary(const fs::path& folder) { return read_json_file(folder / "summary.json"); }
 
 TEST(Simulate, SummaryHasEveryKeyAndTheBudgetCloses) {
   const fs::path out = fs::temp_directory_path() / "zerog_cli_simulate";
@@ -365,7 +360,7 @@ TEST(Threshold, KilledSearchResumesWithoutRedoingFinishedEntries) {
   waitpid(child, &status, 0);
   ASSERT_TRUE(fs::exists(partial)) << "no entry finished before the kill";
   ASSERT_FALSE(fs::exists(killed / "summary.json")) << "the search finished before the kill: make it longer";
-  const auto before = read_summary_file(partial)["entries"];
+  const auto before = read_json_file(partial)["entries"];
 
   ASSERT_EQ(run("threshold " + file + options + " --out " + out).status, 0);
   const auto a = read_summary(whole)["thresholds"], b = read_summary(killed)["thresholds"];
@@ -437,6 +432,37 @@ TEST(Sweep, ResumesWithoutRerunningFinishedPoints) {
   bool map = false;
   for (const auto& f : fs::directory_iterator(out / "plots")) map = map || f.path().filename().string().rfind("map_L", 0) == 0;
   EXPECT_TRUE(map);
+}
+
+TEST(Compare, QuickSweepAgainstNavierStokesEndToEnd) {
+  // The whole chain: particle sweep (sweep.json, sweep.h5), every point against its base
+  // state, the particle thresholds beside the continuum search, the report and the maps.
+  const fs::path sweep = fs::temp_directory_path() / "zerog_cli_chain", out = fs::temp_directory_path() / "zerog_cli_chain_cmp";
+  fs::remove_all(sweep);
+  fs::remove_all(out);
+  ASSERT_EQ(run("sweep " + std::string(CASES_DIR) + "/quick-sweep.toml --quiet --out " + sweep.string()).status, 0);
+  EXPECT_TRUE(fs::exists(sweep / "sweep.h5"));
+  const auto r = run("compare " + sweep.string() + " --continuum-grid 16 --out " + out.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto s = read_summary(out);
+  ASSERT_EQ(s["points"].size(), 3u);
+  ASSERT_EQ(s["thresholds"].size(), 2u);  // alpha = 0.9 and the baseline's alpha = 1
+  for (const auto& t : s["thresholds"]) {
+    EXPECT_TRUE(t["continuum"]["status"].is_string());
+    EXPECT_TRUE(t["particles"].contains("alpha_w_th"));
+  }
+  for (const auto& p : s["points"]) {
+    if (p["alpha"] != 1.0 || p["alpha_w"] != 1.0) continue;
+    // Equilibrium: particles and continuum both uniform at T0.
+    const auto& T = p["fields"]["T"]["bulk"];
+    EXPECT_LE(std::abs(T["relative_difference"].get<double>()), 3 * T["error"].get<double>()) << T;
+  }
+  const std::string report = [&] {
+    std::ifstream in(out / "report.md");
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  }();
+  EXPECT_NE(report.find("## Onset thresholds"), std::string::npos);
+  for (const char* png : {"fields_vs_knudsen.png", "map_L1.877.png"}) EXPECT_TRUE(fs::exists(out / "plots" / png)) << png;
 }
 
 TEST(Sweep, KilledSweepResumesToTheSameAggregate) {

@@ -213,6 +213,21 @@ void write_field_file(const fs::path& path, const FieldSet& set) {
   write_text_atomically(sidecar, xdmf_text(path.filename().string(), set));
 }
 
+void write_table_file(const fs::path& path, const nlohmann::json& attributes,
+                      const std::vector<std::pair<std::string, std::vector<double>>>& columns) {
+  silence_hdf5_error_stack();
+  write_atomically(path, [&](const fs::path& temporary) {
+    Handle file(H5Fcreate(temporary.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose,
+                "create " + path.string());
+    write_string_attribute(file, "schema", "zerog-table-1");
+    write_string_attribute(file, "zerog_version", version());
+    write_string_attribute(file, "attributes", attributes.dump());
+    Handle group(H5Gcreate2(file, "columns", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose, "create /columns");
+    for (const auto& [name, values] : columns) write_dataset(group, name, values, {values.size()});
+    check(H5Fflush(file, H5F_SCOPE_GLOBAL), "flush " + path.string());
+  });
+}
+
 FieldSet read_field_file(const fs::path& path) {
   silence_hdf5_error_stack();
   std::error_code ec;

@@ -11,6 +11,7 @@
 #include <toml++/toml.h>
 
 #include "zerog/core/errors.hpp"
+#include "zerog/core/field_file.hpp"
 #include "zerog/core/output.hpp"
 #include "zerog/core/version.hpp"
 #include "zerog/particles/run.hpp"
@@ -70,6 +71,7 @@ SweepPlan load_sweep(const fs::path& file) {
                                    "replicas, set", source, key.str()));
   }
   SweepPlan plan;
+  plan.file = fs::absolute(file);
   const auto case_name = t["case"].value<std::string>();
   if (!case_name) throw InputError(fmt::format("{}: case = \"FILE.toml\" (the base case) is required", source));
   plan.base_case = file.parent_path() / *case_name;
@@ -194,11 +196,26 @@ nlohmann::json aggregate_sweep(const SweepPlan& plan, const fs::path& out) {
     }
     thresholds.push_back(entry);
   }
-  return {{"command", "sweep"}, {"zerog_version", version()}, {"base_case", plan.base_case.string()},
+  return {{"command", "sweep"}, {"zerog_version", version()}, {"sweep_file", plan.file.string()},
+          {"base_case", plan.base_case.string()},
           {"criterion", "convective: at least one convective cell (stream-function extremum above the threshold a "
                         "noise-only field exceeds with probability 1 %); alpha_w_th between the highest alpha_w found "
                         "convective and the next higher one swept"},
           {"points", points}, {"thresholds", thresholds}};
+}
+
+void write_sweep_table(const fs::path& path, const nlohmann::json& aggregate) {
+  std::vector<std::pair<std::string, std::vector<double>>> columns;
+  for (const char* key : {"L_over_lambda", "alpha", "alpha_w", "replica", "indicator", "indicator_err", "u_max",
+                          "u_max_err", "n_cells", "n_flow_centers", "convective", "steady_state", "wall_seconds"}) {
+    std::vector<double> column;
+    for (const auto& p : aggregate["points"])
+      column.push_back(p[key].is_boolean() ? (p[key].get<bool>() ? 1.0 : 0.0) : p[key].get<double>());
+    columns.emplace_back(key, std::move(column));
+  }
+  nlohmann::json attributes = aggregate;
+  attributes.erase("points");  // the columns hold them
+  write_table_file(path, attributes, columns);
 }
 
 }  // namespace zerog::coupling

@@ -59,4 +59,9 @@ void write_field_file(const std::filesystem::path& path, const FieldSet& set);
 
 FieldSet read_field_file(const std::filesystem::path& path);
 
+/// A table in HDF5, one row per item: /columns/NAME (1D doubles; booleans as 0/1), and the
+/// attributes schema = "zerog-table-1", zerog_version and `attributes` (JSON), atomically.
+void write_table_file(const std::filesystem::path& path, const nlohmann::json& attributes,
+                      const std::vector<std::pair<std::string, std::vector<double>>>& columns);
+
 }  // namespace zerog

@@ -36,6 +36,7 @@ struct SweepPoint {
 };
 
 struct SweepPlan {
+  std::filesystem::path file;  ///< the sweep file itself (absolute)
   std::filesystem::path base_case;
   std::vector<Override> overrides;
   std::vector<SweepPoint> points;
@@ -52,5 +53,8 @@ void run_sweep_points(const SweepPlan& plan, const std::filesystem::path& out, i
 
 /// Reads every point's summary and applies the onset criterion (all points must be done).
 nlohmann::json aggregate_sweep(const SweepPlan& plan, const std::filesystem::path& out);
+
+/// The aggregate's points as columns of `sweep.h5` (one row per point).
+void write_sweep_table(const std::filesystem::path& path, const nlohmann::json& aggregate);
 
 }  // namespace zerog::coupling
