@@ -1,8 +1,10 @@
 #include <chrono>
 #include <cmath>
+#include <algorithm>
 #include <filesystem>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <mpi.h>
 
 #include "commands.hpp"
@@ -45,16 +47,18 @@ Action add_threshold(CLI::App& app) {
   command->add_flag("--overwrite", flags->overwrite, "Reuse an --out folder that holds a finished run");
   command->add_option("--alpha", flags->alpha, "Values of alpha (default: the case's)")
       ->delimiter(',')->check(CLI::Range(0.0, 1.0));
-  command->add_option("--box", flags->box, "Box sizes L/lambda (default: the case's)")
-      ->delimiter(',')->check(CLI::PositiveNumber);
+  auto* box = command->add_option("--box", flags->box, "Box sizes L/lambda (default: the case's)")
+                  ->delimiter(',')->check(CLI::PositiveNumber);
   command->add_option("--steps", flags->steps, "Scan steps of alpha_w over [0, 1]")->default_val(10)->check(CLI::Range(1, 1000));
   command->add_option("--tolerance", flags->tolerance, "Bracket width at which the bisection stops")
       ->default_val(1e-3)->check(CLI::Range(1e-8, 1.0));
   command->add_option("--nev", flags->nev, "Eigenvalues per solve")->default_val(8)->check(CLI::Range(1, 500));
   command->add_flag("--critical-size", flags->critical_size,
                     "Find the critical L/lambda at the case's (alpha, alpha_w) instead of alpha_w^th");
-  command->add_option("--sizes", flags->sizes, "L/lambda scanned upward by --critical-size")
+  command->add_option("--sizes", flags->sizes, "L/lambda scanned upward by --critical-size (increasing; --tolerance is "
+                                              "then relative to the largest)")
       ->delimiter(',')->check(CLI::PositiveNumber);
+  command->get_option("--critical-size")->excludes(box);
   return [=] {
     const Case c = options->load();
     continuum::PetscEnvironment petsc(solver_options());
@@ -71,6 +75,9 @@ Action add_threshold(CLI::App& app) {
     const auto boxes = flags->box.empty() ? std::vector<double>{c.derived.L_over_lambda} : flags->box;
     for (double a : alphas)
       if (a <= 0) throw InputError(fmt::format("--alpha {}: accepted 0 < alpha <= 1", a));
+    if (!std::is_sorted(flags->sizes.begin(), flags->sizes.end()) ||
+        std::adjacent_find(flags->sizes.begin(), flags->sizes.end()) != flags->sizes.end())
+      throw InputError(fmt::format("--sizes {}: accepted strictly increasing box sizes", fmt::join(flags->sizes, ",")));
 
     // Finished entries of an interrupted run with the same case are reused.
     const auto partial_path = out / "thresholds.partial.json";
@@ -96,7 +103,7 @@ Action add_threshold(CLI::App& app) {
           if (flags->critical_size) {
             onset = continuum::find_onset(
                 [&](double size) { return with({{"physics.L_over_lambda", size}, {"physics.alpha", a}}); },
-                "L_over_lambda", flags->sizes, flags->tolerance * flags->sizes.front(), flags->nev);
+                "L_over_lambda", flags->sizes, flags->tolerance * flags->sizes.back(), flags->nev);
           } else {
             onset = continuum::find_onset(
                 [&](double aw) { return with({{"physics.L_over_lambda", L}, {"physics.alpha", a}, {"physics.alpha_w", aw}}); },
@@ -118,7 +125,9 @@ Action add_threshold(CLI::App& app) {
         }
         if (rank == 0) {
           const auto& v = entry["value"];
-          fmt::print(stderr, "L/lambda = {:.6g}, alpha = {:.6g}: {}{}\n", L, a, entry["status"].get<std::string>(),
+          const std::string where = flags->critical_size ? fmt::format("alpha_w = {:.6g}", c.physics.alpha_w)
+                                                         : fmt::format("L/lambda = {:.6g}", L);
+          fmt::print(stderr, "{}, alpha = {:.6g}: {}{}\n", where, a, entry["status"].get<std::string>(),
                      v.is_null() ? "" : fmt::format(" at {} = {:.6g} ({}, frequency {:.4g} / tau)",
                                                     entry["parameter"].get<std::string>(), v.get<double>(),
                                                     entry["sector"].get<std::string>(), entry["frequency"].get<double>()));

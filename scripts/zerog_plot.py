@@ -191,6 +191,8 @@ def plot_sweep(folder, sweep, continuum=None):
         alpha_ws = sorted({p["alpha_w"] for p in points})
         grid = np.full((len(alpha_ws), len(alphas)), np.nan)
         for p in points:
+            if p["indicator"] is None:  # a failed run
+                continue
             i, j = alphas.index(p["alpha"]), alpha_ws.index(p["alpha_w"])
             value = p["indicator"] if np.isnan(grid[j, i]) else 0.5 * (grid[j, i] + p["indicator"])
             grid[j, i] = value

@@ -465,6 +465,34 @@ TEST(Compare, QuickSweepAgainstNavierStokesEndToEnd) {
   for (const char* png : {"fields_vs_knudsen.png", "map_L1.877.png"}) EXPECT_TRUE(fs::exists(out / "plots" / png)) << png;
 }
 
+TEST(Sweep, FailedPointIsRecordedReportedAndNotRerun) {
+  // alpha = 0.3 without the TC model collapses within a second; the sweep goes on.
+  const fs::path folder = fs::temp_directory_path() / "zerog_cli_sweep_failure";
+  fs::remove_all(folder);
+  fs::create_directories(folder);
+  std::ofstream(folder / "sweep.toml") << "case = \"" << CASES_DIR << "/large-alpha0.9-alphaw0.6.toml\"\n"
+                                       << "L_over_lambda = [6]\nalpha = [0.3]\nalpha_w = [0.1]\n[set]\n"
+                                       << "\"particles.warmup\" = 200\n\"particles.sample\" = 1500\n"
+                                       << "\"particles.grid\" = [6, 6]\n";
+  const std::string command = "sweep " + (folder / "sweep.toml").string() + " --quiet --out " + (folder / "out").string();
+  auto r = run(command);
+  ASSERT_EQ(r.status, 0) << r.output;
+  const fs::path failed = folder / "out" / "points" / "L6_alpha0.3_alphaw0.1_r0" / "failed.json";
+  ASSERT_TRUE(fs::exists(failed));
+  const auto j = read_json_file(folder / "out" / "sweep.json");
+  int failures = 0;
+  for (const auto& p : j["points"])
+    if (p.contains("failure")) {
+      ++failures;
+      EXPECT_NE(p["failure"].get<std::string>().find("inelastic collapse"), std::string::npos);
+      EXPECT_TRUE(p["indicator"].is_null());
+    }
+  EXPECT_EQ(failures, 1);
+  const auto recorded = fs::last_write_time(failed);
+  ASSERT_EQ(run(command).status, 0);
+  EXPECT_EQ(fs::last_write_time(failed), recorded);  // not rerun
+}
+
 TEST(Sweep, KilledSweepResumesToTheSameAggregate) {
   const fs::path whole = fs::temp_directory_path() / "zerog_cli_sweep_whole", killed = fs::temp_directory_path() / "zerog_cli_sweep_killed";
   fs::remove_all(whole);

@@ -51,6 +51,17 @@ std::optional<nlohmann::json> finished_summary(const fs::path& folder) {
   return std::nullopt;  // damaged: rerun
 }
 
+/// Why a point failed (failed.json), if it did: such a point is reported, not rerun.
+std::optional<std::string> failure_of(const fs::path& folder) {
+  std::error_code ec;
+  if (!fs::exists(folder / "failed.json", ec)) return std::nullopt;
+  try {
+    return read_json(folder / "failed.json").value("failure", "unknown failure");
+  } catch (const InputError&) {
+    return std::nullopt;  // damaged record: rerun the point
+  }
+}
+
 }  // namespace
 
 SweepPlan load_sweep(const fs::path& file) {
@@ -118,18 +129,30 @@ void run_sweep_points(const SweepPlan& plan, const fs::path& out, int rank, int 
     if (static_cast<int>(k % ranks) != rank) continue;
     const auto& p = plan.points[k];
     const fs::path folder = out / "points" / p.name;
-    if (!finished_summary(folder)) {
+    if (!finished_summary(folder) && !failure_of(folder)) {
       const Case c = point_case(plan, p);
       std::error_code ec;
       if (fs::exists(folder / "summary.json", ec)) fs::remove(folder / "summary.json", ec);  // damaged
-      try {
-        particles::run_simulation(c, {folder, false, false});
-      } catch (const RuntimeFailure& e) {
-        if (std::string(e.what()).find("checkpoint") == std::string::npos ||
-            std::string(e.what()).find("interrupted") != std::string::npos)
-          throw;
-        fs::remove(folder / "checkpoint.bin", ec);  // damaged checkpoint: start the point afresh
-        particles::run_simulation(c, {folder, true, false});
+      // A signal stops the sweep (the point's checkpoint is written); a damaged checkpoint
+      // restarts the point; a failure of the physics (inelastic collapse, ...) is recorded
+      // in failed.json and the sweep goes on.
+      auto attempt = [&](bool fresh) -> std::optional<std::string> {
+        try {
+          particles::run_simulation(c, {folder, fresh, false});
+          return std::nullopt;
+        } catch (const RuntimeFailure& e) {
+          if (std::string(e.what()).find("interrupted by signal") != std::string::npos) throw;
+          return std::string(e.what());
+        }
+      };
+      auto failure = attempt(false);
+      if (failure && failure->find("not a zerog checkpoint") != std::string::npos) {
+        fs::remove(folder / "checkpoint.bin", ec);
+        failure = attempt(true);
+      }
+      if (failure) {
+        write_json_atomically(folder / "failed.json", {{"failure", *failure}});
+        if (progress) fmt::print(stderr, "zerog sweep: rank {}: point {} failed: {}\n", rank, p.name, *failure);
       }
     }
     ++done;
@@ -147,7 +170,15 @@ nlohmann::json aggregate_sweep(const SweepPlan& plan, const fs::path& out) {
   std::vector<nlohmann::json> summaries;
   for (const auto& p : plan.points) {
     auto s = finished_summary(out / "points" / p.name);
-    if (!s) throw RuntimeFailure(fmt::format("sweep point {} is not finished", p.name));
+    if (!s) {
+      if (auto failure = failure_of(out / "points" / p.name)) {
+        if (p.alpha == 1.0 && p.alpha_w == 1.0)
+          throw RuntimeFailure(fmt::format("the noise baseline {} failed: {}", p.name, *failure));
+        summaries.push_back({{"failure", *failure}});
+        continue;
+      }
+      throw RuntimeFailure(fmt::format("sweep point {} is not finished", p.name));
+    }
     if (!s->contains("n_cells"))
       throw InputError(fmt::format("sweep point {} has no fields: its sample phase is too short for error bars; "
                                    "lengthen particles.sample in the sweep's [set]", p.name));
@@ -162,6 +193,14 @@ nlohmann::json aggregate_sweep(const SweepPlan& plan, const fs::path& out) {
   for (std::size_t k = 0; k < plan.points.size(); ++k) {
     const auto& p = plan.points[k];
     const auto& s = summaries[k];
+    if (s.contains("failure")) {  // no fields: it counts for no threshold
+      points.push_back({{"name", p.name}, {"L_over_lambda", p.L_over_lambda}, {"alpha", p.alpha}, {"alpha_w", p.alpha_w},
+                        {"replica", p.replica}, {"failure", s["failure"]}, {"indicator", nullptr},
+                        {"indicator_err", nullptr}, {"u_max", nullptr}, {"u_max_err", nullptr}, {"n_cells", nullptr},
+                        {"n_flow_centers", nullptr}, {"convective", nullptr}, {"steady_state", nullptr},
+                        {"wall_seconds", nullptr}});
+      continue;
+    }
     const double w0 = baseline[{p.L_over_lambda, p.replica}], e0 = baseline_err[{p.L_over_lambda, p.replica}];
     const double w = s["mean_abs_vorticity"].get<double>(), e = s["mean_abs_vorticity_err"].get<double>();
     const bool convective = s["n_cells"].get<int>() >= 1;
@@ -210,7 +249,9 @@ void write_sweep_table(const fs::path& path, const nlohmann::json& aggregate) {
                           "u_max_err", "n_cells", "n_flow_centers", "convective", "steady_state", "wall_seconds"}) {
     std::vector<double> column;
     for (const auto& p : aggregate["points"])
-      column.push_back(p[key].is_boolean() ? (p[key].get<bool>() ? 1.0 : 0.0) : p[key].get<double>());
+      column.push_back(p[key].is_null()      ? std::nan("")  // a failed point
+                       : p[key].is_boolean() ? (p[key].get<bool>() ? 1.0 : 0.0)
+                                             : p[key].get<double>());
     columns.emplace_back(key, std::move(column));
   }
   nlohmann::json attributes = aggregate;

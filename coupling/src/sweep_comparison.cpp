@@ -62,6 +62,12 @@ nlohmann::json compare_sweep(const SweepComparisonSettings& settings) {
     if (entry.is_null()) throw InputError(fmt::format("{}: point {} is not in sweep.json", sweep_json.string(), p.name));
     const Case c = with_grid(point_case(plan, p));
     entry["knudsen"] = c.derived.knudsen;
+    if (entry.contains("failure")) {
+      entry["fields"] = nullptr;
+      entry["base_state"] = "not compared: the particle run failed";
+      points.push_back(entry);
+      continue;
+    }
     const FieldSet particles = read_field_file(settings.sweep / "points" / p.name / "fields.h5");
     try {
       entry["fields"] = to_json(compare_fields(particles, base_state_on_bins(c, particles.grid)));
@@ -125,9 +131,10 @@ std::string sweep_report(const nlohmann::json& r) {
     for (const auto* p : list) {
       const auto& f = (*p)["fields"];
       text += fmt::format("| {:g} | {:g} |", (*p)["alpha"].get<double>(), (*p)["alpha_w"].get<double>());
+      const std::string convective = (*p)["convective"].is_null() ? "run failed: " + (*p)["failure"].get<std::string>()
+                                     : (*p)["convective"].get<bool>() ? "yes" : "no";
       if (f.is_null()) {
-        text += fmt::format(" no base state ({}) | | | | | | {} |\n", (*p)["base_state"].get<std::string>(),
-                            (*p)["convective"].get<bool>() ? "yes" : "no");
+        text += fmt::format(" {} | | | | | | {} |\n", (*p)["base_state"].get<std::string>(), convective);
         continue;
       }
       for (const char* field : {"T", "n"})
@@ -135,7 +142,7 @@ std::string sweep_report(const nlohmann::json& r) {
           const auto& x = f[field][region];
           text += fmt::format(" {:+.1f} ± {:.1f} % |", 100 * x["relative_difference"].get<double>(), 100 * x["error"].get<double>());
         }
-      text += fmt::format(" {} |\n", (*p)["convective"].get<bool>() ? "yes" : "no");
+      text += fmt::format(" {} |\n", convective);
       const auto& bulk = f["T"]["bulk"];
       ++total;
       agree += std::abs(bulk["relative_difference"].get<double>()) <= 3 * bulk["error"].get<double>();

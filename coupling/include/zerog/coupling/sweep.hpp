@@ -1,8 +1,9 @@
 #pragma once
 // A grid of particle runs over (L/lambda, alpha, alpha_w) and replicas, from one base case:
 // resumable (a point with a valid summary.json is never rerun; a killed point resumes from
-// its checkpoint; a corrupt one is rerun), spread over MPI ranks, and aggregated with the
-// particle onset criterion into sweep.json.
+// its checkpoint; a corrupt one is rerun; a point whose run fails, e.g. by inelastic
+// collapse, is recorded in its failed.json, reported and not rerun), spread over MPI
+// ranks, and aggregated with the particle onset criterion into sweep.json.
 //
 // Sweep file (TOML):
 //   case = "small-alpha0.9-alphaw0.7.toml"   # base case, relative to the sweep file; it must
