@@ -1,3 +1,5 @@
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 
 #include <fmt/format.h>
@@ -41,6 +43,18 @@ Action add_stability(CLI::App& app) {
     const auto problem = continuum::FlowProblem::from_case(c);
     const continuum::FlowGrid grid{c.continuum.grid[0], c.continuum.grid[1]};
     const auto base = continuum::flow_base_state(problem, c, grid);
+    // The base state solves the cell-centred psi problem; on the MAC discretisation of F it
+    // leaves a residual: of the scheme's order in the bulk (cells 3 or more from every
+    // wall), of order one in the corner cells where a thermal and an inelastic wall meet.
+    double base_residual = 0, bulk_residual = 0;
+    const auto F = continuum::flow_residual(problem, grid, base);
+    for (int j = 0; j < grid.ny; ++j)
+      for (int i = 0; i < grid.nx; ++i)
+        for (int field = 0; field < 4; ++field) {
+          const double r = std::abs(F[grid.index(field, i, j)]);
+          base_residual = std::max(base_residual, r);
+          if (std::min({i, j, grid.nx - 1 - i, grid.ny - 1 - j}) >= 3) bulk_residual = std::max(bulk_residual, r);
+        }
     const auto spectrum = continuum::solve_stability(problem, grid, base, flags->nev);
     const auto fields = continuum::spectrum_fields(spectrum, c, grid, base, flags->modes);
     if (rank != 0) return 0;
@@ -49,7 +63,8 @@ Action add_stability(CLI::App& app) {
     summary.update({{"command", "stability"}, {"zerog_version", version()}, {"parameters", c.parameters},
                     {"grid", {grid.nx, grid.ny}}, {"unknowns", spectrum.unknowns},
                     {"wall_seconds", spectrum.seconds}, {"iterations", spectrum.iterations},
-                    {"rate_unit", "1/tau"}});
+                    {"rate_unit", "1/tau"}, {"base_state_residual", base_residual},
+                    {"base_state_residual_bulk", bulk_residual}});
     write_json_atomically(std::filesystem::path(flags->out) / "summary.json", summary);
     fmt::print("{:>3}  {:>14}  {:>14}  {:<20} {:>9}\n", "", "Re s (1/tau)", "Im s (1/tau)", "sector", "residual");
     for (std::size_t k = 0; k < spectrum.modes.size(); ++k) {
