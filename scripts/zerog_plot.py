@@ -319,26 +319,33 @@ def plot_threshold(folder, summary):
     parameter = entries[0]["parameter"] if entries else "alpha_w"
     ax.set_xlabel(r"$\alpha_w$" if parameter == "alpha_w" else r"L / $\lambda$")
     ax.set_ylabel(r"leading growth rate Re $s$ [1/$\tau$]")
-    ax.legend(fontsize=7, ncol=2)
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     ax.set_title("Navier-Stokes stability of the base state", fontsize=10)
     save(fig, folder, "growth.png")
     if "thresholds" not in summary:
         return
     fig, ax = plt.subplots(figsize=(6.4, 4.8))
+    kinds = (("stable on the whole range", "v", "none", "stable for every $\\alpha_w$"),
+             ("stable where", "v", None, "stable until the base state ends (fold)"),
+             ("unstable already", "^", None, "unstable already at $\\alpha_w$ = 1"),
+             ("no growth rate", "x", None, "no base state"))
     for i, L in enumerate(sorted({e["L_over_lambda"] for e in entries})):
         box = sorted((e for e in entries if e["L_over_lambda"] == L), key=lambda e: e["alpha"])
         found = [e for e in box if e["alpha_w_th"] is not None]
-        ax.plot([e["alpha"] for e in found], [e["alpha_w_th"] for e in found], "s-", color=f"C{i}",
-                label=f"L = {L:.4g} $\\lambda$: $\\alpha_w^{{th}}$")
-        none = [e for e in box if e["alpha_w_th"] is None]
-        ax.plot([e["alpha"] for e in none], [1.02] * len(none), "v", color=f"C{i}", mfc="none",
-                label=f"L = {L:.4g} $\\lambda$: no threshold on [0, 1]" if none else None)
+        if found:
+            ax.plot([e["alpha"] for e in found], [e["alpha_w_th"] for e in found], "s-", color=f"C{i}",
+                    label=f"L = {L:.4g} $\\lambda$: $\\alpha_w^{{th}}$")
+        for prefix, marker, face, text in kinds:
+            none = [e for e in box if e["alpha_w_th"] is None and e["status"].startswith(prefix)]
+            if none:
+                ax.plot([e["alpha"] for e in none], [1.02 + 0.015 * i] * len(none), marker, color=f"C{i}", mfc=face,
+                        label=f"L = {L:.4g} $\\lambda$: no threshold, {text}")
     ax.set_xlim(0, 1.02)
-    ax.set_ylim(0, 1.06)
+    ax.set_ylim(0, 1.08)
     ax.set_xlabel(r"$\alpha$")
     ax.set_ylabel(r"$\alpha_w^{th}$")
-    ax.legend(fontsize=8)
-    ax.set_title("Navier-Stokes onset threshold (open triangles: stable for every $\\alpha_w$)", fontsize=9)
+    ax.legend(fontsize=7, loc="lower left")
+    ax.set_title("Navier-Stokes onset threshold of the base state", fontsize=10)
     save(fig, folder, "threshold.png")
 
 

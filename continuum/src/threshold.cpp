@@ -41,16 +41,17 @@ Onset find_onset(const std::function<Case(double)>& make_case, const std::string
   // The whole scan first (the growth-rate curve is part of the result), then the first
   // stable-to-unstable change bracketed.
   std::vector<GrowthSample> samples;
+  std::string stopped;
   for (double v : values) {
-    samples.push_back(evaluate(v));
-    if (!samples.back().solved) {
-      onset.status = fmt::format("no growth rate at {} = {:.6g} ({}); scan stopped there", parameter, v,
-                                 samples.back().failure);
+    auto s = evaluate(v);
+    if (!s.solved) {
+      stopped = fmt::format("no growth rate at {} = {:.6g} ({}); scan stopped there", parameter, v, s.failure);
       break;
     }
+    samples.push_back(s);
   }
   for (std::size_t k = 1; k < samples.size(); ++k) {
-    if (!samples[k].solved || !(samples[k - 1].re <= 0 && samples[k].re > 0)) continue;
+    if (!(samples[k - 1].re <= 0 && samples[k].re > 0)) continue;
     GrowthSample low = samples[k - 1], high = samples[k];
     while (std::abs(high.value - low.value) >= tolerance) {
       const auto mid = evaluate(0.5 * (low.value + high.value));
@@ -67,12 +68,13 @@ Onset find_onset(const std::function<Case(double)>& make_case, const std::string
     onset.status = "threshold";
     return onset;
   }
-  if (!onset.status.empty()) return onset;
-  if (!samples.empty() && samples.front().re > 0)
+  if (samples.empty()) onset.status = stopped;
+  else if (samples.front().re > 0)
     onset.status = fmt::format("unstable already at {} = {:.6g}, the stable end of the range, and no stable-to-unstable "
                                "change after it", parameter, samples.front().value);
   else
-    onset.status = "stable on the whole range";
+    onset.status = stopped.empty() ? "stable on the whole range" : "stable where the base state exists";
+  if (!samples.empty() && !stopped.empty()) onset.status += "; " + stopped;
   return onset;
 }
 
