@@ -203,30 +203,38 @@ nlohmann::json aggregate_sweep(const SweepPlan& plan, const fs::path& out) {
     }
     const double w0 = baseline[{p.L_over_lambda, p.replica}], e0 = baseline_err[{p.L_over_lambda, p.replica}];
     const double w = s["mean_abs_vorticity"].get<double>(), e = s["mean_abs_vorticity_err"].get<double>();
-    const bool convective = s["n_cells"].get<int>() >= 1;
+    // The baseline is equilibrium: whatever it shows is noise (a false alarm at most).
+    const bool baseline = p.alpha == 1.0 && p.alpha_w == 1.0;
+    const bool convective = !baseline && s["n_cells"].get<int>() >= 1;
     points.push_back({{"name", p.name}, {"L_over_lambda", p.L_over_lambda}, {"alpha", p.alpha}, {"alpha_w", p.alpha_w},
                       {"replica", p.replica}, {"indicator", w - w0}, {"indicator_err", std::hypot(e, e0)},
                       {"u_max", s["u_max"]}, {"u_max_err", s["u_max_err"]}, {"n_cells", s["n_cells"]},
-                      {"n_flow_centers", s["n_flow_centers"]}, {"convective", convective},
+                      {"n_flow_centers", s["n_flow_centers"]}, {"convective", convective}, {"baseline", baseline},
                       {"steady_state", s["steady_state"]}, {"wall_seconds", s["wall_seconds"]}});
     auto& cell = table[{p.L_over_lambda, p.alpha}][p.alpha_w];
     cell.first += convective, cell.second += 1;
   }
   nlohmann::json thresholds = nlohmann::json::array();
   for (const auto& [key, by_alpha_w] : table) {
-    // Highest alpha_w found convective (by at least half of the replicas), and the next
-    // higher one swept.
+    // The run of convective alpha_w (by at least half of the replicas) that starts at the
+    // lowest one swept; its top and the next higher alpha_w bracket the threshold. A
+    // convective point above a quiet one is listed as isolated and moves nothing: with a
+    // 1 % false-alarm rate per point, a map of 100 points holds about one.
     std::optional<double> highest, above;
-    for (auto it = by_alpha_w.rbegin(); it != by_alpha_w.rend(); ++it) {
-      const bool convective = 2 * it->second.first >= it->second.second;
-      if (convective) {
-        highest = it->first;
-        const auto next = it.base();  // the element just above in alpha_w, if any
-        if (next != by_alpha_w.end()) above = next->first;
-        break;
+    nlohmann::json isolated = nlohmann::json::array();
+    bool run = true;
+    for (const auto& [alpha_w, count] : by_alpha_w) {
+      const bool convective = 2 * count.first >= count.second && count.first > 0;
+      if (run && convective) {
+        highest = alpha_w;
+      } else if (run) {
+        run = false;
+        if (highest) above = alpha_w;
+      } else if (convective) {
+        isolated.push_back(alpha_w);
       }
     }
-    nlohmann::json entry = {{"L_over_lambda", key.first}, {"alpha", key.second}};
+    nlohmann::json entry = {{"L_over_lambda", key.first}, {"alpha", key.second}, {"isolated_convective", isolated}};
     if (!highest) {
       entry.update({{"alpha_w_th", nullptr}, {"alpha_w_th_low", nullptr}, {"alpha_w_th_high", nullptr}});
     } else {
@@ -238,8 +246,9 @@ nlohmann::json aggregate_sweep(const SweepPlan& plan, const fs::path& out) {
   return {{"command", "sweep"}, {"zerog_version", version()}, {"sweep_file", plan.file.string()},
           {"base_case", plan.base_case.string()},
           {"criterion", "convective: at least one convective cell (stream-function extremum above the threshold a "
-                        "noise-only field exceeds with probability 1 %); alpha_w_th between the highest alpha_w found "
-                        "convective and the next higher one swept"},
+                        "noise-only field exceeds with probability 1 %), the alpha = alpha_w = 1 baseline never; "
+                        "alpha_w_th between the top of the run of convective alpha_w that starts at the lowest one "
+                        "swept and the next higher alpha_w swept"},
           {"points", points}, {"thresholds", thresholds}};
 }
 

@@ -18,8 +18,10 @@
 //
 // Onset criterion: a point is convective when its run finds at least one convective cell,
 // i.e. a stream-function extremum above the threshold that a noise-only field exceeds
-// anywhere with probability 1 % (zerog flow_diagnostics). alpha_w^th(alpha) lies between the
-// highest alpha_w found convective and the next higher one swept, which is not.
+// anywhere with probability 1 % (zerog flow_diagnostics); the alpha = alpha_w = 1 baseline,
+// equilibrium, never is. alpha_w^th(alpha) lies between the top of the run of convective
+// alpha_w that starts at the lowest one swept and the next higher alpha_w swept; convective
+// points above that are listed as isolated (false alarms are expected: 1 % a point).
 #include <filesystem>
 #include <string>
 #include <vector>
