@@ -229,7 +229,7 @@ def plot_sweep(folder, sweep, continuum=None):
         ax.set_xlabel(r"$\alpha$")
         ax.set_ylabel(r"$\alpha_w$")
         ax.set_title(f"L = {L:.4g} $\lambda$: vorticity indicator and onset", fontsize=10)
-        ax.legend(fontsize=8, loc="lower left")
+        ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(0.0, -0.12), ncol=2)
         save(fig, folder, f"map_L{L:.4g}.png")
 
 
