@@ -242,13 +242,14 @@ def plot_sweep_comparison(folder, result):
     for ax, field in zip(axes, ("T", "n")):
         for region, marker in markers.items():
             pts = [p for p in result["points"] if p["fields"] is not None]
-            ax.errorbar([p["knudsen"] * (1 + 0.04 * (p["alpha_w"] - 0.5)) for p in pts],
+            ax.errorbar([p["knudsen"] * (1 + 0.25 * (p["alpha_w"] - 0.5)) for p in pts],
                         [100 * p["fields"][field][region]["relative_difference"] for p in pts],
                         yerr=[100 * p["fields"][field][region]["error"] for p in pts], fmt=marker, ms=4,
                         capsize=2, label=region, alpha=0.8)
         ax.axhline(0, color="k", lw=0.6)
         ax.set_xscale("log")
-        ax.set_xlabel(r"Knudsen number $\lambda / L$ (points spread by $\alpha_w$)")
+        ax.set_xlim(0.03, 1.0)  # both reference boxes: Kn = 0.067 and 0.53
+        ax.set_xlabel(r"Knudsen number $\lambda / L$ (spread by $\alpha_w$: left 0, right 1)")
         ax.set_ylabel(f"({field} particles - {field} continuum) / {field} continuum [%]")
         ax.legend(fontsize=8)
     fig.suptitle("particle fields against the Navier-Stokes base state, every sweep point", fontsize=10)
