@@ -48,11 +48,11 @@ Action add_basestate(CLI::App& app) {
     const FieldGrid grid{state.nx, state.ny, c.derived.L_sigma, c.derived.L_sigma, lambda};
     std::vector<double> n(state.T.size()), p(state.T.size(), state.P * n_bar);
     for (std::size_t k = 0; k < n.size(); ++k) n[k] = state.P * n_bar / state.T[k];
-    FieldSet set{grid, {{"T", "T0", state.T, {}}, {"n", "sigma^-2", n, {}}, {"p", "T0 sigma^-2", p, {}}}, c.parameters};
+    FieldSet set{grid, {{"T", "T0", state.T, {}}, {"n", "sigma^-2", n, {}}, {"p", "T0 sigma^-2", p, {}}}, c.parameters, {}};
     set.parameters["solver"] = flags->one_d ? "kinsol-1d" : "petsc-snes-2d";
     write_field_file(std::filesystem::path(flags->out) / "basestate.h5", set);
     const FieldGrid bins{c.particles.grid[0], c.particles.grid[1], c.derived.L_sigma, c.derived.L_sigma, lambda};
-    FieldSet on_bins{bins, {}, set.parameters};
+    FieldSet on_bins{bins, {}, set.parameters, {}};
     for (const auto& f : set.fields) on_bins.fields.push_back({f.name, f.unit, average_onto(grid, f.value, bins), {}});
     write_field_file(std::filesystem::path(flags->out) / "basestate_bins.h5", on_bins);
     const auto [T_min, T_max] = std::minmax_element(state.T.begin(), state.T.end());

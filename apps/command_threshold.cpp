@@ -15,15 +15,6 @@
 #include "zerog/core/version.hpp"
 
 namespace zerog::app {
-namespace {
-
-std::vector<double> evenly(double from, double to, int steps) {
-  std::vector<double> v;
-  for (int k = 0; k <= steps; ++k) v.push_back((from * (steps - k) + to * k) / steps);
-  return v;
-}
-
-}  // namespace
 
 Action add_threshold(CLI::App& app) {
   auto* command = app.add_subcommand(
@@ -107,7 +98,7 @@ Action add_threshold(CLI::App& app) {
           } else {
             onset = continuum::find_onset(
                 [&](double aw) { return with({{"physics.L_over_lambda", L}, {"physics.alpha", a}, {"physics.alpha_w", aw}}); },
-                "alpha_w", evenly(1.0, 0.0, flags->steps), flags->tolerance, flags->nev);
+                "alpha_w", continuum::alpha_w_scan(flags->steps), flags->tolerance, flags->nev);
           }
           entry = continuum::onset_json(onset);
           entry["L_over_lambda"] = flags->critical_size ? entry["value"] : nlohmann::json(L);

@@ -51,7 +51,9 @@ TEST(SweepCriterion, ThresholdTopsTheConvectiveRunAndIgnoresIsolatedFalseAlarms)
   }
   EXPECT_EQ(checked, 2);
   for (const auto& p : sweep["points"]) {
-    if (p["baseline"].get<bool>()) EXPECT_FALSE(p["convective"].get<bool>());
+    if (p["baseline"].get<bool>()) {
+      EXPECT_FALSE(p["convective"].get<bool>());
+    }
     if (p["alpha"] == 0.9 && p["alpha_w"] == 0.5) {
       EXPECT_NEAR(p["indicator"].get<double>(), 1e-4, 1e-12);  // against the baseline's 1e-4
     }

@@ -555,7 +555,7 @@ nlohmann::json spectrum_json(const Spectrum& s) {
 }
 
 FieldSet spectrum_fields(const Spectrum& s, const Case& c, const FlowGrid& g, const std::vector<double>& base, int count) {
-  FieldSet set{{g.nx, g.ny, c.derived.L_sigma, c.derived.L_sigma, c.derived.lambda_sigma}, {}, c.parameters};
+  FieldSet set{{g.nx, g.ny, c.derived.L_sigma, c.derived.L_sigma, c.derived.lambda_sigma}, {}, c.parameters, {}};
   std::vector<double> n(static_cast<std::size_t>(g.nx) * g.ny), T(n.size());
   for (std::size_t cell = 0; cell < n.size(); ++cell)
     n[cell] = base[4 * cell] * c.derived.number_density, T[cell] = base[4 * cell + 3];

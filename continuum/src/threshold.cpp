@@ -98,4 +98,10 @@ nlohmann::json onset_json(const Onset& onset) {
   return j;
 }
 
+std::vector<double> alpha_w_scan(int steps) {
+  std::vector<double> v;
+  for (int k = 0; k <= steps; ++k) v.push_back(static_cast<double>(steps - k) / steps);
+  return v;
+}
+
 }  // namespace zerog::continuum

@@ -29,7 +29,7 @@ FieldSet base_state_on_bins(const Case& c, const FieldGrid& bins) {
   const FieldGrid grid{s.nx, s.ny, c.derived.L_sigma, c.derived.L_sigma, c.derived.lambda_sigma};
   std::vector<double> n(s.T.size());
   for (std::size_t k = 0; k < n.size(); ++k) n[k] = s.P * c.derived.number_density / s.T[k];
-  return {bins, {{"T", "T0", average_onto(grid, s.T, bins), {}}, {"n", "sigma^-2", average_onto(grid, n, bins), {}}}, {}};
+  return {bins, {{"T", "T0", average_onto(grid, s.T, bins), {}}, {"n", "sigma^-2", average_onto(grid, n, bins), {}}}, {}, {}};
 }
 
 }  // namespace
@@ -96,10 +96,9 @@ nlohmann::json compare_sweep(const SweepComparisonSettings& settings) {
       if (same(t["L_over_lambda"].get<double>(), L) && same(t["alpha"].get<double>(), a)) continuum = t;
     if (continuum.is_null()) {
       say(fmt::format("continuum threshold at L = {:g} lambda, alpha = {:g}", L, a));
-      std::vector<double> alpha_w;
-      for (int k = 0; k <= settings.steps; ++k) alpha_w.push_back(1.0 - static_cast<double>(k) / settings.steps);
       const auto onset = continuum::find_onset([&](double aw) { return with_grid(point_case(plan, {L, a, aw, 0, ""})); },
-                                               "alpha_w", alpha_w, settings.tolerance, settings.nev);
+                                               "alpha_w", continuum::alpha_w_scan(settings.steps), settings.tolerance,
+                                               settings.nev);
       continuum = continuum::onset_json(onset);
       continuum["alpha_w_th"] = continuum["value"];
     }

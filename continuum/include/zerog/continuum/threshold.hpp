@@ -44,4 +44,7 @@ Onset find_onset(const std::function<Case(double)>& make_case, const std::string
 
 nlohmann::json onset_json(const Onset& onset);
 
+/// alpha_w = 1, 1 - 1/steps, ..., 0: the scan of an alpha_w threshold, from its stable end.
+std::vector<double> alpha_w_scan(int steps);
+
 }  // namespace zerog::continuum
