@@ -4,7 +4,6 @@
 #include <filesystem>
 
 #include <fmt/format.h>
-#include <mpi.h>
 
 #include "commands.hpp"
 #include "zerog/continuum/base_state.hpp"
@@ -23,20 +22,17 @@ Action add_basestate(CLI::App& app) {
       "or --1d: the y-only problem with SUNDIALS KINSOL. Writes DIR/basestate.h5 and summary.json");
   auto options = std::make_shared<CaseOptions>();
   struct Flags {
-    std::string out = "out/basestate";
-    bool overwrite = false, one_d = false;
+    OutputOptions output{"out/basestate"};
+    bool one_d = false;
   };
   auto flags = std::make_shared<Flags>();
   add_case_options(*command, *options);
-  command->add_option("--out", flags->out, "Output folder")->default_val("out/basestate");
-  command->add_flag("--overwrite", flags->overwrite, "Reuse an --out folder that holds a finished run");
+  add_output_options(*command, flags->output);
   command->add_flag("--1d", flags->one_d, "Solve the y-only problem (alpha_w = 1 or elastic sidewalls) with KINSOL");
   return [=] {
     const Case c = options->load();
     continuum::PetscEnvironment petsc(solver_options());
-    int rank = 0;
-    MPI_Comm_rank(MPI_COMM_WORLD, &rank);
-    if (rank == 0) prepare_output_folder(flags->out, flags->overwrite);
+    const int rank = prepare_output_on_rank0(flags->output);
     const auto problem = continuum::BaseStateProblem::from_case(c);
     const auto start = std::chrono::steady_clock::now();
     const int nx = c.continuum.grid[0], ny = c.continuum.grid[1];
@@ -50,17 +46,17 @@ Action add_basestate(CLI::App& app) {
     for (std::size_t k = 0; k < n.size(); ++k) n[k] = state.P * n_bar / state.T[k];
     FieldSet set{grid, {{"T", "T0", state.T, {}}, {"n", "sigma^-2", n, {}}, {"p", "T0 sigma^-2", p, {}}}, c.parameters, {}};
     set.parameters["solver"] = flags->one_d ? "kinsol-1d" : "petsc-snes-2d";
-    write_field_file(std::filesystem::path(flags->out) / "basestate.h5", set);
+    write_field_file(std::filesystem::path(flags->output.out) / "basestate.h5", set);
     const FieldGrid bins{c.particles.grid[0], c.particles.grid[1], c.derived.L_sigma, c.derived.L_sigma, lambda};
     FieldSet on_bins{bins, {}, set.parameters, {}};
     for (const auto& f : set.fields) on_bins.fields.push_back({f.name, f.unit, average_onto(grid, f.value, bins), {}});
-    write_field_file(std::filesystem::path(flags->out) / "basestate_bins.h5", on_bins);
+    write_field_file(std::filesystem::path(flags->output.out) / "basestate_bins.h5", on_bins);
     const auto [T_min, T_max] = std::minmax_element(state.T.begin(), state.T.end());
     // T at the box centre: the mean of the (one, two or four) cells that touch it.
     const int i0 = (state.nx - 1) / 2, i1 = state.nx / 2, j0 = (state.ny - 1) / 2, j1 = state.ny / 2;
     const double T_center = 0.25 * (state.T[grid.index(i0, j0)] + state.T[grid.index(i1, j0)] +
                                     state.T[grid.index(i0, j1)] + state.T[grid.index(i1, j1)]);
-    write_json_atomically(std::filesystem::path(flags->out) / "summary.json",
+    write_json_atomically(std::filesystem::path(flags->output.out) / "summary.json",
                           {{"command", "basestate"}, {"zerog_version", version()}, {"parameters", c.parameters},
                            {"solver", set.parameters["solver"]}, {"P_tilde", state.P}, {"T_min", *T_min},
                            {"T_max", *T_max}, {"T_center", T_center}, {"mass_residual", state.mass_residual},

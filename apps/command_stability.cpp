@@ -3,7 +3,6 @@
 #include <filesystem>
 
 #include <fmt/format.h>
-#include <mpi.h>
 
 #include "commands.hpp"
 #include "zerog/continuum/petsc_environment.hpp"
@@ -22,14 +21,12 @@ Action add_stability(CLI::App& app) {
       "Writes DIR/stability.h5 (base state and leading modes) and summary.json");
   auto options = std::make_shared<CaseOptions>();
   struct Flags {
-    std::string out = "out/stability";
-    bool overwrite = false;
+    OutputOptions output{"out/stability"};
     int nev = 8, modes = 4;
   };
   auto flags = std::make_shared<Flags>();
   add_case_options(*command, *options);
-  command->add_option("--out", flags->out, "Output folder")->default_val("out/stability");
-  command->add_flag("--overwrite", flags->overwrite, "Reuse an --out folder that holds a finished run");
+  add_output_options(*command, flags->output);
   command->add_option("--nev", flags->nev, "Eigenvalues to compute (-stab_eps_nev overrides)")
       ->default_val(8)->check(CLI::Range(1, 500));
   command->add_option("--modes", flags->modes, "Leading modes written to stability.h5")
@@ -37,9 +34,7 @@ Action add_stability(CLI::App& app) {
   return [=] {
     const Case c = options->load();
     continuum::PetscEnvironment petsc(solver_options());
-    int rank = 0;
-    MPI_Comm_rank(MPI_COMM_WORLD, &rank);
-    if (rank == 0) prepare_output_folder(flags->out, flags->overwrite);
+    const int rank = prepare_output_on_rank0(flags->output);
     const auto problem = continuum::FlowProblem::from_case(c);
     const continuum::FlowGrid grid{c.continuum.grid[0], c.continuum.grid[1]};
     const auto base = continuum::flow_base_state(problem, c, grid);
@@ -58,14 +53,14 @@ Action add_stability(CLI::App& app) {
     const auto spectrum = continuum::solve_stability(problem, grid, base, flags->nev);
     const auto fields = continuum::spectrum_fields(spectrum, c, grid, base, flags->modes);
     if (rank != 0) return 0;
-    write_field_file(std::filesystem::path(flags->out) / "stability.h5", fields);
+    write_field_file(std::filesystem::path(flags->output.out) / "stability.h5", fields);
     auto summary = continuum::spectrum_json(spectrum);
     summary.update({{"command", "stability"}, {"zerog_version", version()}, {"parameters", c.parameters},
                     {"grid", {grid.nx, grid.ny}}, {"unknowns", spectrum.unknowns},
                     {"wall_seconds", spectrum.seconds}, {"iterations", spectrum.iterations},
                     {"rate_unit", "1/tau"}, {"base_state_residual", base_residual},
                     {"base_state_residual_bulk", bulk_residual}});
-    write_json_atomically(std::filesystem::path(flags->out) / "summary.json", summary);
+    write_json_atomically(std::filesystem::path(flags->output.out) / "summary.json", summary);
     fmt::print("{:>3}  {:>14}  {:>14}  {:<20} {:>9}\n", "", "Re s (1/tau)", "Im s (1/tau)", "sector", "residual");
     for (std::size_t k = 0; k < spectrum.modes.size(); ++k) {
       const auto& m = spectrum.modes[k];

@@ -5,7 +5,6 @@
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
-#include <mpi.h>
 
 #include "commands.hpp"
 #include "zerog/continuum/petsc_environment.hpp"
@@ -26,16 +25,15 @@ Action add_threshold(CLI::App& app) {
       "reuses the finished entries of DIR/thresholds.partial.json. Writes DIR/summary.json");
   auto options = std::make_shared<CaseOptions>();
   struct Flags {
-    std::string out = "out/threshold";
-    bool overwrite = false, critical_size = false;
+    OutputOptions output{"out/threshold"};
+    bool critical_size = false;
     std::vector<double> alpha, box, sizes{1, 2, 4, 8, 16, 32, 64};
     int steps = 10, nev = 8;
     double tolerance = 1e-3;
   };
   auto flags = std::make_shared<Flags>();
   add_case_options(*command, *options);
-  command->add_option("--out", flags->out, "Output folder")->default_val("out/threshold");
-  command->add_flag("--overwrite", flags->overwrite, "Reuse an --out folder that holds a finished run");
+  add_output_options(*command, flags->output);
   command->add_option("--alpha", flags->alpha, "Values of alpha (default: the case's)")
       ->delimiter(',')->check(CLI::Range(0.0, 1.0));
   auto* box = command->add_option("--box", flags->box, "Box sizes L/lambda (default: the case's)")
@@ -53,10 +51,8 @@ Action add_threshold(CLI::App& app) {
   return [=] {
     const Case c = options->load();
     continuum::PetscEnvironment petsc(solver_options());
-    int rank = 0;
-    MPI_Comm_rank(MPI_COMM_WORLD, &rank);
-    const std::filesystem::path out(flags->out);
-    if (rank == 0) prepare_output_folder(out, flags->overwrite);
+    const int rank = prepare_output_on_rank0(flags->output);
+    const std::filesystem::path out(flags->output.out);
     auto with = [&](std::vector<std::pair<std::string, double>> set) {
       CaseOptions o = *options;
       for (const auto& [key, value] : set) o.set.push_back(fmt::format("{}={:.17g}", key, value));
@@ -133,7 +129,7 @@ Action add_threshold(CLI::App& app) {
                            {flags->critical_size ? "critical_sizes" : "thresholds", entries},
                            {"wall_seconds", seconds}, {"rate_unit", "1/tau"}});
     std::filesystem::remove(partial_path);
-    fmt::print("{} entries in {:.1f} s: {}/summary.json\n", entries.size(), seconds, flags->out);
+    fmt::print("{} entries in {:.1f} s: {}/summary.json\n", entries.size(), seconds, flags->output.out);
     return 0;
   };
 }

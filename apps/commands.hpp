@@ -38,4 +38,14 @@ struct CaseOptions {
 };
 void add_case_options(CLI::App& command, CaseOptions& options);
 
+/// --out and --overwrite of the MPI commands that write one output folder.
+struct OutputOptions {
+  std::string out;
+  bool overwrite = false;
+};
+void add_output_options(CLI::App& command, OutputOptions& options);
+
+/// This process's MPI rank; rank 0 also prepares the folder (refusing a finished run).
+int prepare_output_on_rank0(const OutputOptions& options);
+
 }  // namespace zerog::app

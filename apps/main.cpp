@@ -4,7 +4,10 @@
 
 #include <fmt/format.h>
 
+#include <mpi.h>
+
 #include "commands.hpp"
+#include "zerog/core/output.hpp"
 #include "zerog/core/errors.hpp"
 #include "zerog/core/version.hpp"
 #ifdef ZEROG_WITH_CONTINUUM
@@ -28,6 +31,18 @@ void add_case_options(CLI::App& command, CaseOptions& options) {
   command.add_option("case", options.file, "Case file (TOML); see README.md for its keys")->required();
   command.add_option("--set", options.set,
                      "Override a case key by dotted path, e.g. --set physics.alpha=0.9 (repeatable)");
+}
+
+void add_output_options(CLI::App& command, OutputOptions& options) {
+  command.add_option("--out", options.out, "Output folder")->default_val(options.out);
+  command.add_flag("--overwrite", options.overwrite, "Reuse an --out folder that holds a finished run");
+}
+
+int prepare_output_on_rank0(const OutputOptions& options) {
+  int rank = 0;
+  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+  if (rank == 0) prepare_output_folder(options.out, options.overwrite);
+  return rank;
 }
 
 }  // namespace zerog::app
