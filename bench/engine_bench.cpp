@@ -61,9 +61,7 @@ int main(int argc, char** argv) {
       const double collisions = double(engine.tally().pair_collisions - start_tally.pair_collisions);
       const double events = double(engine.tally().events - start_tally.events);
       const double crossings = double(engine.tally().cell_crossings - start_tally.cell_crossings);
-      // Per-disk memory: state, plan, history, cell links, queue (see engine.hpp).
-      const double bytes = (sizeof(double) * 4 * 2 + 16) + 32 + 16 + 8 + 16 +
-                           4.0 * engine.cells_per_side() * engine.cells_per_side() / N;
+      const double bytes = double(engine.memory_bytes()) / double(N);
       fmt::print("{:<3} {:9.3g} {:7} {:12.4g} {:12.4g} {:13.3g} {:10.3g} {:9.0f}\n", config.key,
                  engine.cell_side(), engine.cells_per_side(), collisions / seconds, events / seconds,
                  events / collisions, crossings / collisions, bytes);

@@ -2,3 +2,8 @@
 add_library(zerog_particles src/engine.cpp src/fields.cpp src/run.cpp)
 target_include_directories(zerog_particles PUBLIC include)
 target_link_libraries(zerog_particles PUBLIC zerog_core PRIVATE fmt::fmt)
+# The pair-prediction kernel vectorises only without errno from sqrt and FP-trap semantics
+# (its selects must be if-converted); without contraction
+# into fused multiply-adds its AVX-512, AVX2 and baseline clones round alike, so a seed
+# gives the same run on any x86-64 machine.
+set_source_files_properties(src/engine.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math;-ffp-contract=off")

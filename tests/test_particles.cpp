@@ -119,6 +119,37 @@ TEST(Engine, CheckpointResumesBitForBit) {
   EXPECT_EQ(original.tally().energy_loss_sidewalls, resumed.tally().energy_loss_sidewalls);
 }
 
+TEST(Engine, CellGridFollowsTheDensityExactlyAndResumesBitForBit) {
+  // Elastic disks settling under gravity: the grid chosen for the uniform start is re-chosen
+  // for the dense bottom layer. Energy (kinetic + potential) is exact through the re-binning,
+  // no disk ever overlaps, and a checkpoint taken after a change resumes bit for bit.
+  const std::string toml =
+      "[physics]\nL_sigma = 200\nN = 3000\nalpha = 1\ngravity = 0.1\n[walls]\nx = \"periodic\"\n"
+      "y = \"elastic\"\n";
+  auto engine = make_engine(toml);
+  const int start_grid = engine.cells_per_side();
+  const double start_energy = engine.kinetic_energy() + engine.potential_energy();
+  double worst_overlap = 0;
+  while (engine.cells_per_side() == start_grid && engine.tally().events < 20000000) {
+    engine.step();
+    if (engine.tally().events % 200000 == 0) worst_overlap = std::max(worst_overlap, engine.max_overlap());
+  }
+  ASSERT_NE(engine.cells_per_side(), start_grid) << "the grid never changed";
+  for (int k = 0; k < 500000; ++k) engine.step();
+  std::stringstream saved;
+  engine.save(saved);
+  auto resumed = make_engine(toml, {{"particles.seed", "5"}});
+  resumed.load(saved);
+  EXPECT_EQ(resumed.cells_per_side(), engine.cells_per_side());
+  for (int k = 0; k < 3000000; ++k) engine.step(), resumed.step();
+  for (std::int64_t i = 0; i < engine.size(); ++i)
+    for (int a = 0; a < kDim; ++a) ASSERT_EQ(engine.position(i)[a], resumed.position(i)[a]);
+  engine.synchronise();
+  const double energy = engine.kinetic_energy() + engine.potential_energy();
+  EXPECT_NEAR(energy / start_energy, 1.0, 1e-11);
+  EXPECT_LT(std::max(worst_overlap, engine.max_overlap()), 1e-10);
+}
+
 TEST(Engine, SameSeedSameRunOtherSeedOtherRun) {
   const std::string toml = "[physics]\nL_over_lambda = 1.875\nalpha = 0.9\nalpha_w = 0.7\n";
   auto a = make_engine(toml), b = make_engine(toml), c = make_engine(toml, {{"particles.seed", "2"}});

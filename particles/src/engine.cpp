@@ -14,16 +14,33 @@
 namespace zerog::particles {
 namespace {
 
-/// Default cell side: in a dilute gas about n^(-1/2), which balances crossings per free
-/// path (fewer with larger cells) against predictions per crossing (more); in a dense gas
-/// at most a fraction of the mean free path, since every collision re-plans against the
-/// 3^d cells around both disks. Measured with bench/engine_bench: 28-36 sigma is best at
-/// packing fraction 1e-3, 1.33 sigma at 0.1.
-constexpr double kCellDensityFactor = 1.1, kCellFreePathFraction = 0.6;
+/// Cost model of the cell size, in units of one pair prediction in the vectorised kernel:
+/// an event's fixed cost (queue update, boundary time, state update), the cost of visiting
+/// a cell, empty or not, and the mean padding of a cell's slots to whole blocks. Fitted to
+/// instruction counts of bench/engine_bench over cell sides (README, "Particle engine
+/// speed"): optimum ~90 sigma at packing fraction 1e-3, 2-4 sigma at 0.1, both flat.
+constexpr double kEventCost = 20, kCellVisitCost = 12, kBlockPadding = 4;
+/// The cell side is re-chosen every kAdaptEventsPerDisk * N events, among sides within a
+/// factor kAdaptRange of the present one, and changed only if the model expects a gain of
+/// more than kAdaptGain.
+constexpr std::uint64_t kAdaptEventsPerDisk = 32;
+constexpr double kAdaptRange = 2.0, kAdaptStep = 1.1, kAdaptGain = 0.1;
+/// Cell capacities are whole blocks of this many disks, which the kernel scans in full.
+constexpr std::int32_t kCellBlock = 4;
+/// What unused slots hold: the kernel's comparisons with NaN fail, so they never collide.
+constexpr double kUnused = std::numeric_limits<double>::quiet_NaN();
+/// At most this many cells per disk: bounds the memory of the grid (16 bytes a cell).
+constexpr double kMaxCellsPerDisk = 16;
 /// Collisions of one disk less than this many mean free times apart count as rapid; a
 /// thousand in a row is inelastic collapse.
 constexpr double kCollapseFreeTimes = 1e-9;
 constexpr std::uint32_t kCollapseCount = 1000;
+
+int ipow(int base, int exponent) {
+  int p = 1;
+  for (int k = 0; k < exponent; ++k) p *= base;
+  return p;
+}
 
 /// Earliest t >= 0 with x + v t + acc t^2 / 2 = b, for a boundary b above x (x may sit
 /// past b by round-off: then D = 0 and the crossing is now, if the disk moves up).
@@ -49,6 +66,68 @@ bool conserves_momentum(const EngineSettings& s, int axis) {
   return true;
 }
 
+/// Times from now to the contact of the frame's disk with each of the n disks stored field
+/// by field at `store` (capacity `stride`, unused slots NaN), or +inf, into `out`; returns
+/// how many come before `limit` (most scans find none, and then nobody searches `out`). The
+/// disk at `skip` (the frame's own, or -1) never collides. Both disks feel the same
+/// acceleration, so their relative motion is a straight line: the stable root of
+/// |r + w t|^2 = 1, receding pairs skipped, pairs overlapping by round-off while approaching
+/// due at once. Periodic images are the caller's: it shifts the frame per cell. Branch-free
+/// over whole blocks so that it vectorises.
+template <bool Gravity>
+[[gnu::always_inline]] inline std::int32_t pair_times_body(const double* __restrict store, std::int32_t stride,
+                                                          std::int32_t n, std::int32_t skip, double limit,
+                                                          const PairFrame& frame, const Vec& offset,
+                                                          double* __restrict out) {
+  // Locals and restrict pointers: the loop must see that nothing it writes is read again;
+  // 64-bit counters and indices, as wide as the doubles (mixed widths halve the vectors).
+  PairFrame f = frame;
+  for (int a = 0; a < kDim; ++a) f.r[a] -= offset[a];  // the disk as the cell's disks see it
+  const double* __restrict t = store + static_cast<std::size_t>(2 * kDim) * stride;
+  std::array<const double*, kDim> position{}, velocity{};
+  for (int a = 0; a < kDim; ++a) {
+    position[a] = store + static_cast<std::size_t>(a) * stride;
+    velocity[a] = store + static_cast<std::size_t>(kDim + a) * stride;
+  }
+  const double half_gravity = 0.5 * f.gravity;
+  std::int64_t sooner = 0;
+  const std::int64_t self = skip, padded = (std::int64_t{n} + kCellBlock - 1) / kCellBlock * kCellBlock;
+  for (std::int64_t k = 0; k < padded; ++k) {  // whole blocks: the NaN slots cost less than a remainder loop
+    const double dt = f.now - t[k];
+    double rr = -1.0, b = 0.0, ww = 0.0;
+#pragma GCC unroll 3
+    for (int a = 0; a < kDim; ++a) {
+      const double v = velocity[a][k];
+      double d = position[a][k] + v * dt - f.r[a];
+      double w = v - f.v[a];
+      if constexpr (Gravity)
+        if (a == 1) d -= half_gravity * dt * dt, w -= f.gravity * dt;
+      rr += d * d, b += d * w, ww += w * w;
+    }
+    const double disc = b * b - ww * rr;
+    const double root = rr / (std::sqrt(std::max(disc, 0.0)) - b);
+    const double when = rr <= 0.0 ? 0.0 : root;
+    const bool hit = (b < 0.0) & (disc >= 0.0) & (k != self);  // NaN slots fail b < 0
+    out[k] = hit ? when : kNever;
+    sooner += out[k] < limit;
+  }
+  return static_cast<std::int32_t>(sooner);
+}
+
+// Compiled for AVX-512, AVX2 and the baseline, chosen at load time; -ffp-contract=off keeps
+// the clones bitwise equal.
+__attribute__((target_clones("avx512f", "avx2", "default")))
+std::int32_t pair_times(const double* __restrict store, std::int32_t stride, std::int32_t n, std::int32_t skip,
+                        double limit, const PairFrame& frame, const Vec& offset, double* __restrict out) {
+  return pair_times_body<false>(store, stride, n, skip, limit, frame, offset, out);
+}
+__attribute__((target_clones("avx512f", "avx2", "default")))
+std::int32_t pair_times_in_gravity(const double* __restrict store, std::int32_t stride, std::int32_t n,
+                                   std::int32_t skip, double limit, const PairFrame& frame, const Vec& offset,
+                                   double* __restrict out) {
+  return pair_times_body<true>(store, stride, n, skip, limit, frame, offset, out);
+}
+
 template <typename T>
 void write_raw(std::ostream& out, const T& value) {
   out.write(reinterpret_cast<const char*>(&value), sizeof(T));
@@ -63,14 +142,15 @@ void write_vector(std::ostream& out, const std::vector<T>& v) {
   out.write(reinterpret_cast<const char*>(v.data()), static_cast<std::streamsize>(v.size() * sizeof(T)));
 }
 template <typename T>
-void read_vector(std::istream& in, std::vector<T>& v) {
+void read_vector(std::istream& in, std::vector<T>& v, std::uint64_t max_size) {
   std::uint64_t n = 0;
   read_raw(in, n);
-  if (!in || n != v.size()) throw RuntimeFailure("checkpoint does not match this system");
+  if (!in || n > max_size) throw RuntimeFailure("checkpoint does not match this system");
+  v.resize(n);
   in.read(reinterpret_cast<char*>(v.data()), static_cast<std::streamsize>(n * sizeof(T)));
 }
 
-constexpr char kCheckpointMagic[8] = {'Z', 'E', 'R', 'O', 'G', 'E', 'D', '2'};
+constexpr char kCheckpointMagic[8] = {'Z', 'E', 'R', 'O', 'G', 'E', 'D', '3'};
 
 }  // namespace
 
@@ -92,40 +172,39 @@ EngineSettings EngineSettings::from_case(const Case& c) {
 
 Engine::Engine(const EngineSettings& settings) : settings_(settings), random_(settings.seed) {
   const auto n = static_cast<std::size_t>(settings.N);
-  const double density = static_cast<double>(settings.N) / (settings.L * settings.L);
-  const double free_path = 1.0 / (2.0 * std::sqrt(std::numbers::pi) * density);
-  const double target = settings.cell_size > 0
-                            ? settings.cell_size
-                            : std::max(1.0, std::min(kCellDensityFactor / std::sqrt(density),
-                                                     kCellFreePathFraction * free_path));
-  cells_ = std::clamp(static_cast<int>(std::floor(settings.L / target)), 1, 32767);
-  const bool periodic = std::any_of(settings.walls.begin(), settings.walls.end(),
-                                    [](WallKind w) { return w == WallKind::periodic; });
-  if (periodic && cells_ < 3) {
-    if (settings.L < 3.0)
-      throw InputError(fmt::format("a periodic box needs a side of at least 3 sigma (L = {:.6g})", settings.L));
-    cells_ = 3;
-  }
-  cell_side_ = settings.L / cells_;
-  any_periodic_ = periodic;
+  any_periodic_ = std::any_of(settings.walls.begin(), settings.walls.end(),
+                              [](WallKind w) { return w == WallKind::periodic; });
+  if (any_periodic_ && settings.L < 3.0)
+    throw InputError(fmt::format("a periodic box needs a side of at least 3 sigma (L = {:.6g})", settings.L));
+  const int fewest = any_periodic_ ? 3 : 1;
+  const double by_memory = std::pow(kMaxCellsPerDisk * std::max<double>(settings.N, 1), 1.0 / kDim);
+  max_cells_per_side_ = std::clamp(static_cast<int>(std::min(std::floor(settings.L), by_memory)), fewest, 32767);
+  const double density = static_cast<double>(settings.N) / std::pow(settings.L, kDim);
   collapse_interval_ = kCollapseFreeTimes / (2.0 * std::sqrt(std::numbers::pi) * density *
                                              std::sqrt(std::max(settings.T_initial, 1e-300)));
   disks_.resize(n);
   collisions_.assign(n, 0);
-  partner_collisions_.assign(n, 0);
-  boundary_.assign(n, 0);
+  collisions_at_adapt_.assign(n, 0);
   history_.resize(n);
-  next_.assign(n, -1);
-  previous_.assign(n, -1);
-  head_.assign(static_cast<std::size_t>(cells_) * cells_, -1);
+  const auto cells_for_side = [&](double side) {
+    return std::clamp(static_cast<int>(std::floor(settings.L / side)), fewest, 32767);
+  };
+  // Placing needs a grid: the given one, or cells of about one disk each.
+  set_grid(settings.cell_size > 0 ? cells_for_side(settings.cell_size)
+                                  : std::min(cells_for_side(std::max(1.0, 1.0 / std::sqrt(density))),
+                                             max_cells_per_side_));
   place_disks();
   queue_.reset(static_cast<std::int32_t>(n));
-  for (std::int32_t i = 0; i < static_cast<std::int32_t>(n); ++i) {
-    plan_pairs(i);
-    plan_boundary(i);
-    schedule(i);
+  if (settings.cell_size <= 0) {
+    adapt_interval_ = kAdaptEventsPerDisk * std::max<std::uint64_t>(n, 1);
   }
-  queue_.rebuild(now_);
+  rebin_all(settings.cell_size > 0 ? cells_ : grid_for_cost(fewest, max_cells_per_side_, false));
+}
+
+void Engine::set_grid(int cells_per_side) {
+  cells_ = cells_per_side;
+  cell_side_ = settings_.L / cells_;
+  cells_store_.assign(static_cast<std::size_t>(ipow(cells_, kDim)), Cell{});
 }
 
 std::int32_t Engine::cell_index(const CellCoordinates& c) const {
@@ -136,61 +215,96 @@ std::int32_t Engine::cell_index(const CellCoordinates& c) const {
 
 Engine::CellCoordinates Engine::coordinates(std::int32_t i) const {
   CellCoordinates c{};
-  for (int a = 0; a < kDim; ++a) c[a] = disks_[i].cell[a];
+  for (int a = 0; a < kDim; ++a) c[a] = disks_[i].coords[a];
   return c;
 }
 
-int Engine::neighbour_rows(int axis, int centre, std::array<int, 3>& rows) const {
+Engine::CellCoordinates Engine::cell_of(const Vec& r) const {
+  CellCoordinates c{};
+  for (int a = 0; a < kDim; ++a) c[a] = std::clamp(static_cast<int>(r[a] / cell_side_), 0, cells_ - 1);
+  return c;
+}
+
+int Engine::neighbour_rows(int axis, int centre, NeighbourRows& rows) const {
   int count = 0;
   for (int o = -1; o <= 1; ++o) {
     int x = centre + o;
-    if (settings_.walls[axis] == WallKind::periodic) x += x < 0 ? cells_ : (x >= cells_ ? -cells_ : 0);
-    else if (x < 0 || x >= cells_) continue;
-    rows[count++] = x;
+    double offset = 0.0;  // where the row's disks appear, seen from the centre row
+    if (settings_.walls[axis] == WallKind::periodic) {
+      if (x < 0) x += cells_, offset = -settings_.L;
+      else if (x >= cells_) x -= cells_, offset = settings_.L;
+    } else if (x < 0 || x >= cells_) {
+      continue;
+    }
+    rows.index[axis][count] = x;
+    rows.offset[axis][count++] = offset;
   }
+  rows.count[axis] = count;
   return count;
 }
 
 template <typename Visit>
-void Engine::for_each_cell_of(const std::array<std::array<int, 3>, kDim>& rows, const std::array<int, kDim>& count,
-                              Visit&& visit) const {
+void Engine::for_each_cell_of(const NeighbourRows& rows, Visit&& visit) const {
   if constexpr (kDim == 2) {
-    for (int j = 0; j < count[1]; ++j) {
-      const std::int32_t base = rows[1][j] * cells_;
-      for (int i = 0; i < count[0]; ++i) visit(base + rows[0][i]);
+    Vec offset;
+    for (int j = 0; j < rows.count[1]; ++j) {
+      const std::int32_t base = rows.index[1][j] * cells_;
+      offset[1] = rows.offset[1][j];
+      for (int i = 0; i < rows.count[0]; ++i) {
+        offset[0] = rows.offset[0][i];
+        visit(base + rows.index[0][i], offset);
+      }
     }
   } else {
     int total = 1;
-    for (int a = 0; a < kDim; ++a) total *= count[a];
+    for (int a = 0; a < kDim; ++a) total *= rows.count[a];
     for (int k = 0; k < total; ++k) {
       CellCoordinates n{};
-      for (int a = 0, code = k; a < kDim; ++a) n[a] = rows[a][code % count[a]], code /= count[a];
-      visit(cell_index(n));
+      Vec offset;
+      for (int a = 0, code = k; a < kDim; ++a) {
+        n[a] = rows.index[a][code % rows.count[a]], offset[a] = rows.offset[a][code % rows.count[a]];
+        code /= rows.count[a];
+      }
+      visit(cell_index(n), offset);
     }
   }
 }
 
 template <typename Visit>
 void Engine::for_each_neighbour_cell(const CellCoordinates& c, Visit&& visit) const {
-  std::array<std::array<int, 3>, kDim> rows{};
-  std::array<int, kDim> count{};
-  for (int a = 0; a < kDim; ++a) count[a] = neighbour_rows(a, c[a], rows[a]);
-  for_each_cell_of(rows, count, visit);
+  NeighbourRows rows;
+  for (int a = 0; a < kDim; ++a) neighbour_rows(a, c[a], rows);
+  for_each_cell_of(rows, visit);
 }
 
-void Engine::link(std::int32_t i, const CellCoordinates& cell) {
-  for (int a = 0; a < kDim; ++a) disks_[i].cell[a] = static_cast<std::int16_t>(cell[a]);
-  const std::int32_t index = cell_index(cell);
-  previous_[i] = -1;
-  next_[i] = head_[index];
-  if (head_[index] >= 0) previous_[head_[index]] = i;
-  head_[index] = i;
+void Engine::insert(std::int32_t i, const CellCoordinates& coords, const Vec& r, const Vec& v, double t) {
+  Disk& d = disks_[i];
+  d.cell = cell_index(coords);
+  for (int a = 0; a < kDim; ++a) d.coords[a] = static_cast<std::int16_t>(coords[a]);
+  Cell& cell = cells_store_[d.cell];
+  if (cell.size == cell.capacity) {  // grow, keeping the field-by-field layout
+    const std::int32_t capacity = std::max(kCellBlock, 2 * cell.capacity);
+    std::vector<double> store(static_cast<std::size_t>(kFields) * capacity, kUnused);
+    for (int f = 0; f < kFields; ++f)
+      std::copy_n(cell.field(f), cell.size, store.data() + static_cast<std::size_t>(f) * capacity);
+    cell.store = std::move(store);
+    cell.capacity = capacity;
+  }
+  d.slot = cell.size++;
+  for (int a = 0; a < kDim; ++a) cell.field(kFieldR + a)[d.slot] = r[a], cell.field(kFieldV + a)[d.slot] = v[a];
+  cell.field(kFieldT)[d.slot] = t;
+  cell.field(kFieldId)[d.slot] = i;
 }
 
-void Engine::unlink(std::int32_t i) {
-  if (previous_[i] >= 0) next_[previous_[i]] = next_[i];
-  else head_[cell_index(coordinates(i))] = next_[i];
-  if (next_[i] >= 0) previous_[next_[i]] = previous_[i];
+void Engine::remove(std::int32_t i) {
+  const Disk& d = disks_[i];
+  Cell& cell = cells_store_[d.cell];
+  const std::int32_t last = --cell.size;
+  if (d.slot != last) {
+    for (int f = 0; f < kFields; ++f) cell.field(f)[d.slot] = cell.field(f)[last];
+    disks_[static_cast<std::int32_t>(cell.field(kFieldId)[d.slot])].slot = d.slot;
+  }
+  for (int a = 0; a < kDim; ++a) cell.field(kFieldR + a)[last] = kUnused;
 }
 
 void Engine::place_disks() {
@@ -201,33 +315,33 @@ void Engine::place_disks() {
     low[a] = walled ? 0.5 : 0.0;
     span[a] = walled ? L - 1.0 : L;
   }
-  auto cell_of = [&](const Vec& r) {
-    CellCoordinates c{};
-    for (int a = 0; a < kDim; ++a) c[a] = std::clamp(static_cast<int>(r[a] / cell_side_), 0, cells_ - 1);
-    return c;
-  };
   auto fits = [&](const Vec& r) {
     bool free = true;
-    for_each_neighbour_cell(cell_of(r), [&](std::int32_t cell) {
-      for (std::int32_t j = head_[cell]; j >= 0 && free; j = next_[j])
-        if (norm2(separation(r, disks_[j].r)) < 1.0 + 1e-9) free = false;
+    for_each_neighbour_cell(cell_of(r), [&](std::int32_t index, const Vec&) {
+      const Cell& cell = cells_store_[index];
+      for (std::int32_t k = 0; k < cell.size && free; ++k) {
+        Vec other;
+        for (int a = 0; a < kDim; ++a) other[a] = cell.field(kFieldR + a)[k];
+        if (norm2(separation(r, other)) < 1.0 + 1e-9) free = false;
+      }
     });
     return free;
   };
   // Random sequential insertion; a square lattice with shuffled sites where it jams.
+  // Velocities are drawn afterwards, so the cells hold zeros until then.
   const auto n = static_cast<std::int32_t>(disks_.size());
+  std::vector<Vec> position(static_cast<std::size_t>(n));
   std::int64_t attempts = 0, budget = 200 * static_cast<std::int64_t>(n) + 1000;
   std::int32_t placed = 0;
   for (; placed < n && attempts < budget; ++attempts) {
     Vec r;
     for (int a = 0; a < kDim; ++a) r[a] = low[a] + span[a] * random_.uniform();
     if (!fits(r)) continue;
-    disks_[placed].r = r;
-    link(placed, cell_of(r));
+    position[placed] = r;
+    insert(placed, cell_of(r), r, Vec{}, 0.0);
     ++placed;
   }
   if (placed < n) {
-    std::fill(head_.begin(), head_.end(), -1);
     const int per_side = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(n))));
     const double spacing = std::min(span[0], span[1]) / per_side;
     if (spacing < 1.0 + 1e-9)
@@ -238,35 +352,107 @@ void Engine::place_disks() {
     for (std::size_t k = sites.size() - 1; k > 0; --k)
       std::swap(sites[k], sites[static_cast<std::size_t>(random_.uniform() * (k + 1))]);
     for (std::int32_t i = 0; i < n; ++i) {
-      Vec r;
-      r[0] = low[0] + (sites[i] % per_side + 0.5) * spacing;
-      r[1] = low[1] + (sites[i] / per_side + 0.5) * spacing;
-      disks_[i].r = r;
-      link(i, cell_of(r));
+      position[i][0] = low[0] + (sites[i] % per_side + 0.5) * spacing;
+      position[i][1] = low[1] + (sites[i] / per_side + 0.5) * spacing;
     }
   }
   // Maxwellian velocities at T_initial; zero total momentum where the walls conserve it;
   // then scaled so the kinetic temperature is exactly T_initial.
+  std::vector<Vec> velocity(static_cast<std::size_t>(n));
   Vec mean;
-  for (auto& d : disks_) {
-    for (int a = 0; a < kDim; ++a) d.v[a] = random_.normal() * std::sqrt(settings_.T_initial);
-    mean += d.v;
+  for (auto& v : velocity) {
+    for (int a = 0; a < kDim; ++a) v[a] = random_.normal() * std::sqrt(settings_.T_initial);
+    mean += v;
   }
   mean *= 1.0 / n;
   double sum_v2 = 0;
-  for (auto& d : disks_) {
+  for (auto& v : velocity) {
     for (int a = 0; a < kDim; ++a)
-      if (conserves_momentum(settings_, a)) d.v[a] -= mean[a];
-    sum_v2 += norm2(d.v);
+      if (conserves_momentum(settings_, a)) v[a] -= mean[a];
+    sum_v2 += norm2(v);
   }
   const double scale = sum_v2 > 0 ? std::sqrt(kDim * n * settings_.T_initial / sum_v2) : 1.0;
-  for (auto& d : disks_) d.v *= scale;
+  set_grid(cells_);
+  for (std::int32_t i = 0; i < n; ++i) insert(i, cell_of(position[i]), position[i], velocity[i] * scale, 0.0);
 }
 
-Vec Engine::acceleration() const {
-  Vec g;
-  g[1] = -settings_.gravity;
-  return g;
+int Engine::grid_for_cost(int fewest, int most, bool keep_unless_gain) const {
+  // Expected work per unit time of a grid of m cells a side, in pair predictions: every
+  // velocity change scans the 3^d cells around the disk, every crossing the 3^(d-1) that
+  // became neighbours; a disk whose free path is shorter than a cell crosses diffusively.
+  // Event rates are those measured since the last choice, or the uniform gas's at start.
+  const auto n = static_cast<std::int32_t>(disks_.size());
+  const double elapsed = time() - adapted_at_;
+  const double density = static_cast<double>(n) / std::pow(settings_.L, kDim);
+  const double phi = density * std::numbers::pi / 4.0;
+  const double chi = (1.0 - 7.0 * phi / 16.0) / ((1.0 - phi) * (1.0 - phi));  // Henderson
+  std::vector<double> rate(static_cast<std::size_t>(n)), speed(static_cast<std::size_t>(n));
+  std::vector<Vec> r(static_cast<std::size_t>(n));
+  for (std::int32_t i = 0; i < n; ++i) {
+    r[i] = position(i);
+    const Vec v = velocity(i);
+    speed[i] = 0;
+    for (int a = 0; a < kDim; ++a) speed[i] += std::abs(v[a]);
+    rate[i] = elapsed > 0 ? static_cast<std::uint32_t>(collisions_[i] - collisions_at_adapt_[i]) / elapsed
+                          : 2.0 * std::sqrt(std::numbers::pi) * density * chi * std::sqrt(settings_.T_initial);
+  }
+  const double full = ipow(3, kDim), layer = ipow(3, kDim - 1);
+  std::vector<std::int32_t> count;
+  auto cost = [&](int m) {
+    const double side = settings_.L / m;
+    count.assign(static_cast<std::size_t>(ipow(m, kDim)), 0);
+    std::vector<std::int32_t> index(static_cast<std::size_t>(n));
+    for (std::int32_t i = 0; i < n; ++i) {
+      std::int32_t k = 0;
+      for (int a = kDim - 1; a >= 0; --a) k = k * m + std::clamp(static_cast<int>(r[i][a] / side), 0, m - 1);
+      index[i] = k;
+      ++count[k];
+    }
+    double total = 0;
+    for (std::int32_t i = 0; i < n; ++i) {
+      const double others = count[index[i]] - 1;
+      const double free_path = speed[i] / std::max(rate[i], 1e-300);
+      const double crossings = speed[i] / side * std::min(1.0, free_path / side);
+      const double scan = kCellVisitCost + kBlockPadding + others;
+      total += rate[i] * (kEventCost + full * scan) + crossings * (kEventCost + layer * scan);
+    }
+    return total;
+  };
+  int best = -1, last = -1;
+  double best_cost = kNever;
+  for (double m = fewest; m < most + 0.5; m *= kAdaptStep) {
+    const int candidate = static_cast<int>(std::lround(m));
+    if (candidate == last) continue;
+    last = candidate;
+    const double c = cost(candidate);
+    if (c < best_cost) best = candidate, best_cost = c;
+  }
+  if (best < 0) return cells_;
+  return keep_unless_gain && best_cost > (1.0 - kAdaptGain) * cost(cells_) ? cells_ : best;
+}
+
+void Engine::adapt_grid() {
+  const int fewest = any_periodic_ ? 3 : 1;
+  const int low = std::max(fewest, static_cast<int>(std::floor(cells_ / kAdaptRange)));
+  const int high = std::min(max_cells_per_side_, static_cast<int>(std::ceil(cells_ * kAdaptRange)));
+  const int chosen = grid_for_cost(low, high, true);
+  collisions_at_adapt_ = collisions_;
+  adapted_at_ = time();
+  if (chosen != cells_) rebin_all(chosen);
+}
+
+void Engine::rebin_all(int cells_per_side) {
+  const auto n = static_cast<std::int32_t>(disks_.size());
+  std::vector<Vec> r(static_cast<std::size_t>(n)), v(static_cast<std::size_t>(n));
+  for (std::int32_t i = 0; i < n; ++i) r[i] = position(i), v[i] = velocity(i);
+  set_grid(cells_per_side);
+  for (std::int32_t i = 0; i < n; ++i) insert(i, cell_of(r[i]), r[i], v[i], now_);
+  for (std::int32_t i = 0; i < n; ++i) {
+    plan_pairs(i);
+    plan_boundary(i);
+    schedule(i);
+  }
+  queue_.rebuild(now_);
 }
 
 Vec Engine::separation(const Vec& from, const Vec& to) const {
@@ -280,96 +466,100 @@ Vec Engine::separation(const Vec& from, const Vec& to) const {
 }
 
 void Engine::bring_to_now(std::int32_t i) {
-  Disk& d = disks_[i];
-  const double dt = now_ - d.t;
+  const Disk& d = disks_[i];
+  Cell& cell = cells_store_[d.cell];
+  double& t = cell.field(kFieldT)[d.slot];
+  const double dt = now_ - t;
   if (dt != 0.0) {
-    d.r += d.v * dt;
+    for (int a = 0; a < kDim; ++a) cell.field(kFieldR + a)[d.slot] += cell.field(kFieldV + a)[d.slot] * dt;
     if (settings_.gravity != 0.0) {
-      d.r += acceleration() * (0.5 * dt * dt);
-      d.v += acceleration() * dt;
+      cell.field(kFieldR + 1)[d.slot] -= 0.5 * settings_.gravity * dt * dt;
+      cell.field(kFieldV + 1)[d.slot] -= settings_.gravity * dt;
     }
   }
-  d.t = now_;
+  t = now_;
 }
 
-Vec Engine::position(std::int64_t i) const {
+void Engine::set_velocity(std::int32_t i, const Vec& v) {
+  const Disk& d = disks_[i];
+  Cell& cell = cells_store_[d.cell];
+  for (int a = 0; a < kDim; ++a) cell.field(kFieldV + a)[d.slot] = v[a];
+}
+
+Vec Engine::position(std::int64_t i) const { return position_local(i, now_); }
+Vec Engine::velocity(std::int64_t i) const { return velocity_local(i, now_); }
+Vec Engine::position_at(std::int64_t i, double t) const { return position_local(i, t - origin_); }
+Vec Engine::velocity_at(std::int64_t i, double t) const { return velocity_local(i, t - origin_); }
+
+Vec Engine::position_local(std::int64_t i, double t) const {
   const Disk& d = disks_[static_cast<std::size_t>(i)];
-  const double dt = now_ - d.t;
-  Vec r = d.r + d.v * dt;
+  const Cell& cell = cells_store_[d.cell];
+  const double dt = t - cell.field(kFieldT)[d.slot];
+  Vec r;
+  for (int a = 0; a < kDim; ++a) r[a] = cell.field(kFieldR + a)[d.slot] + cell.field(kFieldV + a)[d.slot] * dt;
   if (settings_.gravity != 0.0) r[1] -= 0.5 * settings_.gravity * dt * dt;
   return r;
 }
 
-Vec Engine::velocity(std::int64_t i) const {
+Vec Engine::velocity_local(std::int64_t i, double t) const {
   const Disk& d = disks_[static_cast<std::size_t>(i)];
-  Vec v = d.v;
-  if (settings_.gravity != 0.0) v[1] -= settings_.gravity * (now_ - d.t);
+  const Cell& cell = cells_store_[d.cell];
+  Vec v;
+  for (int a = 0; a < kDim; ++a) v[a] = cell.field(kFieldV + a)[d.slot];
+  if (settings_.gravity != 0.0) v[1] -= settings_.gravity * (t - cell.field(kFieldT)[d.slot]);
   return v;
 }
 
-Vec Engine::position_at(std::int64_t i, double t) const {
-  const Disk& d = disks_[static_cast<std::size_t>(i)];
-  const double dt = t - origin_ - d.t;
-  Vec r = d.r + d.v * dt;
-  if (settings_.gravity != 0.0) r[1] -= 0.5 * settings_.gravity * dt * dt;
-  return r;
+PairFrame Engine::frame_of(std::int32_t i) const {
+  PairFrame frame;
+  const Vec r = position(i), v = velocity(i);
+  for (int a = 0; a < kDim; ++a) frame.r[a] = r[a], frame.v[a] = v[a];
+  frame.now = now_;
+  frame.gravity = settings_.gravity;
+  return frame;
 }
 
-Vec Engine::velocity_at(std::int64_t i, double t) const {
-  const Disk& d = disks_[static_cast<std::size_t>(i)];
-  Vec v = d.v;
-  if (settings_.gravity != 0.0) v[1] -= settings_.gravity * (t - origin_ - d.t);
-  return v;
-}
-
-double Engine::pair_time(const Vec& ri, const Vec& vi, std::int32_t j) const {
-  // The hottest function: j's record is read once and nothing is called. Both disks feel
-  // the same acceleration, so their relative motion is a straight line.
-  const Disk& d = disks_[j];
-  const double dt = now_ - d.t;
-  Vec r, v;
-  for (int a = 0; a < kDim; ++a) r[a] = d.r[a] + d.v[a] * dt - ri[a], v[a] = d.v[a] - vi[a];
-  if (settings_.gravity != 0.0) r[1] -= 0.5 * settings_.gravity * dt * dt, v[1] -= settings_.gravity * dt;
-  if (any_periodic_) r = separation(Vec{}, r);
-  const double b = dot(r, v);
-  if (b >= 0.0) return kNever;  // receding (or grazing)
-  const double overlap = norm2(r) - 1.0;
-  if (overlap <= 0.0) return now_;  // touching or overlapping by round-off while approaching
-  const double disc = b * b - norm2(v) * overlap;
-  if (disc < 0.0) return kNever;
-  return now_ + overlap / (-b + std::sqrt(disc));  // the stable root
-}
-
-void Engine::scan_cell(std::int32_t i, const Vec& ri, const Vec& vi, std::int32_t cell) {
+void Engine::scan_cell(std::int32_t i, const PairFrame& frame, const Vec& offset, std::int32_t index,
+                       std::int32_t skip_slot) {
+  const Cell& cell = cells_store_[index];
+  if (cell.size == 0) return;
+  if (scratch_.size() < static_cast<std::size_t>(cell.capacity)) scratch_.resize(static_cast<std::size_t>(cell.capacity));
   Disk& d = disks_[i];
-  for (std::int32_t j = head_[cell]; j >= 0; j = next_[j]) {
-    if (j == i) continue;
-    const double t = pair_time(ri, vi, j);
-    if (t < d.pair_time) d.pair_time = t, d.partner = j, partner_collisions_[i] = collisions_[j];
-  }
+  const auto kernel = settings_.gravity != 0.0 ? pair_times_in_gravity : pair_times;
+  if (kernel(cell.store.data(), cell.capacity, cell.size, skip_slot, d.pair_time - now_, frame, offset,
+             scratch_.data()) == 0)
+    return;
+  const auto k = std::min_element(scratch_.begin(), scratch_.begin() + cell.size) - scratch_.begin();
+  const auto j = static_cast<std::int32_t>(cell.field(kFieldId)[k]);
+  d.pair_time = now_ + scratch_[k];
+  d.partner = j;
+  d.partner_collisions = collisions_[j];
 }
 
 void Engine::plan_pairs(std::int32_t i) {
   Disk& d = disks_[i];
   d.pair_time = kNever;
   d.partner = -1;
-  const Vec ri = position(i), vi = velocity(i);
-  for_each_neighbour_cell(coordinates(i), [&](std::int32_t cell) { scan_cell(i, ri, vi, cell); });
+  const PairFrame frame = frame_of(i);
+  for_each_neighbour_cell(coordinates(i), [&](std::int32_t cell, const Vec& offset) {
+    scan_cell(i, frame, offset, cell, cell == d.cell ? d.slot : -1);
+  });
 }
 
 void Engine::plan_boundary(std::int32_t i) {
   // Called with disk i brought to now.
   Disk& d = disks_[i];
+  const Cell& cell = cells_store_[d.cell];
   double earliest = kNever;
   std::uint8_t kind = 0;
   const double acc_y = -settings_.gravity;
   for (int a = 0; a < kDim; ++a) {
-    const int c = d.cell[a];
+    const int c = d.coords[a];
     const bool walled = settings_.walls[a] != WallKind::periodic;
     const bool wall_above = walled && c == cells_ - 1, wall_below = walled && c == 0;
     const double upper = wall_above ? settings_.L - 0.5 : (c + 1) * cell_side_;
     const double lower = wall_below ? 0.5 : c * cell_side_;
-    const double v = d.v[a], x = d.r[a];
+    const double v = cell.field(kFieldV + a)[d.slot], x = cell.field(kFieldR + a)[d.slot];
     if (a != 1 || acc_y == 0.0) {  // straight flight: only the side it moves toward
       if (v > 0.0) {
         const double t = std::max(upper - x, 0.0) / v;
@@ -385,7 +575,7 @@ void Engine::plan_boundary(std::int32_t i) {
     if (down < earliest) earliest = down, kind = static_cast<std::uint8_t>(a | (wall_below ? kWall : 0));
   }
   d.boundary_time = now_ + earliest;
-  boundary_[i] = kind;
+  d.boundary = kind;
 }
 
 void Engine::schedule(std::int32_t i) {
@@ -401,7 +591,7 @@ void Engine::step() {
   const Disk& d = disks_[i];
   if (d.pair_time <= d.boundary_time) {
     const std::int32_t j = d.partner;
-    if (collisions_[j] != partner_collisions_[i]) {
+    if (collisions_[j] != d.partner_collisions) {
       ++tally_.stale_events;
       plan_pairs(i);
       schedule(i);
@@ -409,29 +599,33 @@ void Engine::step() {
       collide(i, j);
     }
   } else {
-    const std::uint8_t kind = boundary_[i];
+    const std::uint8_t kind = d.boundary;
     const int axis = kind & kAxisMask, upward = (kind & kUpward) != 0;
     if (kind & kWall) hit_wall(i, 2 * axis + upward);
     else cross_cell(i, axis, upward ? 1 : -1);
   }
   if (tally_.events % kResetEvents == 0) synchronise();
+  if (adapt_interval_ != 0 && tally_.events % adapt_interval_ == 0) adapt_grid();
 }
 
 void Engine::collide(std::int32_t i, std::int32_t j) {
   bring_to_now(i);
   bring_to_now(j);
-  Disk &a = disks_[i], &b = disks_[j];
-  Vec n = separation(a.r, b.r);
+  const Vec ri = position(i), rj = position(j);
+  Vec va = velocity(i), vb = velocity(j);
+  Vec n = separation(ri, rj);
   const double distance = std::sqrt(norm2(n));
   n *= 1.0 / distance;
-  const double vn = dot(b.v - a.v, n);  // < 0: approaching
+  const double vn = dot(vb - va, n);  // < 0: approaching
   Bookkeeping &ha = history_[i], &hb = history_[j];
   const bool tc = settings_.tc_time > 0 &&
                   (now_ - ha.last_collision < settings_.tc_time || now_ - hb.last_collision < settings_.tc_time);
   const double e = tc ? 1.0 : settings_.alpha;
   const double kick = 0.5 * (1.0 + e) * vn;
-  a.v += n * kick;
-  b.v -= n * kick;
+  va += n * kick;
+  vb -= n * kick;
+  set_velocity(i, va);
+  set_velocity(j, vb);
   tally_.energy_loss_collisions += 0.25 * (1.0 - e * e) * vn * vn;
   tally_.virial -= distance * kick;
   ++tally_.pair_collisions;
@@ -456,32 +650,35 @@ void Engine::collide(std::int32_t i, std::int32_t j) {
 
 void Engine::hit_wall(std::int32_t i, int wall) {
   bring_to_now(i);
-  Disk& d = disks_[i];
+  const Disk& d = disks_[i];
+  Cell& cell = cells_store_[d.cell];
   const int axis = wall / 2, side = wall % 2;
-  d.r[axis] = side ? settings_.L - 0.5 : 0.5;
+  cell.field(kFieldR + axis)[d.slot] = side ? settings_.L - 0.5 : 0.5;
+  Vec v = velocity(i);
   switch (settings_.walls[axis]) {
     case WallKind::elastic:
-      d.v[axis] = -d.v[axis];
+      v[axis] = -v[axis];
       break;
     case WallKind::inelastic: {
-      const double before = 0.5 * d.v[axis] * d.v[axis];
-      d.v[axis] = -settings_.alpha_w * d.v[axis];
+      const double before = 0.5 * v[axis] * v[axis];
+      v[axis] = -settings_.alpha_w * v[axis];
       tally_.energy_loss_sidewalls += before * (1.0 - settings_.alpha_w * settings_.alpha_w);
       break;
     }
     case WallKind::thermal: {
       // Flux-weighted Maxwellian: v_n = sqrt(T) sqrt(-2 ln(1-U)); tangential Gaussian.
-      const double before = 0.5 * norm2(d.v), sqrt_T = std::sqrt(settings_.wall_temperature[wall]);
+      const double before = 0.5 * norm2(v), sqrt_T = std::sqrt(settings_.wall_temperature[wall]);
       const double vn = sqrt_T * std::sqrt(-2.0 * std::log(1.0 - random_.uniform()));
       for (int b = 0; b < kDim; ++b)
-        if (b != axis) d.v[b] = sqrt_T * random_.normal();
-      d.v[axis] = side ? -vn : vn;
-      tally_.wall_energy_in[wall] += 0.5 * norm2(d.v) - before;
+        if (b != axis) v[b] = sqrt_T * random_.normal();
+      v[axis] = side ? -vn : vn;
+      tally_.wall_energy_in[wall] += 0.5 * norm2(v) - before;
       break;
     }
     case WallKind::periodic:
       break;  // never scheduled
   }
+  set_velocity(i, v);
   ++tally_.wall_collisions[wall];
   ++collisions_[i];
   plan_pairs(i);
@@ -491,14 +688,15 @@ void Engine::hit_wall(std::int32_t i, int wall) {
 
 void Engine::cross_cell(std::int32_t i, int axis, int direction) {
   bring_to_now(i);
-  Disk& d = disks_[i];
+  Vec r = position(i);
+  const Vec v = velocity(i);
   auto c = coordinates(i);
   c[axis] += direction;
-  d.r[axis] = (direction > 0 ? c[axis] : c[axis] + 1) * cell_side_;  // on the boundary it crossed
-  if (c[axis] == cells_) c[axis] = 0, d.r[axis] = 0.0;  // periodic wrap
-  if (c[axis] < 0) c[axis] = cells_ - 1, d.r[axis] = settings_.L;
-  unlink(i);
-  link(i, c);
+  r[axis] = (direction > 0 ? c[axis] : c[axis] + 1) * cell_side_;  // on the boundary it crossed
+  if (c[axis] == cells_) c[axis] = 0, r[axis] = 0.0;  // periodic wrap
+  if (c[axis] < 0) c[axis] = cells_ - 1, r[axis] = settings_.L;
+  remove(i);
+  insert(i, c, r, v, now_);
   ++tally_.cell_crossings;
   // The layer of cells that just became neighbours: one step further along `axis`, and
   // the neighbouring rows (wrapped or clipped) along every other axis.
@@ -506,14 +704,18 @@ void Engine::cross_cell(std::int32_t i, int axis, int direction) {
   if (settings_.walls[axis] == WallKind::periodic) along = (along + cells_) % cells_;
   else if (along < 0 || along >= cells_) along = -1;  // a wall: nothing beyond
   if (along >= 0) {
-    std::array<std::array<int, 3>, kDim> rows{};
-    std::array<int, kDim> count{};
+    NeighbourRows rows;
     for (int a = 0; a < kDim; ++a) {
-      if (a == axis) rows[a][0] = along, count[a] = 1;
-      else count[a] = neighbour_rows(a, c[a], rows[a]);
+      if (a != axis) {
+        neighbour_rows(a, c[a], rows);
+        continue;
+      }
+      rows.index[a][0] = along, rows.count[a] = 1, rows.offset[a][0] = 0.0;
+      if (along == 0 && direction > 0) rows.offset[a][0] = settings_.L;  // wrapped
+      if (along == cells_ - 1 && direction < 0) rows.offset[a][0] = -settings_.L;
     }
-    const Vec ri = d.r, vi = d.v;
-    for_each_cell_of(rows, count, [&](std::int32_t cell) { scan_cell(i, ri, vi, cell); });
+    const PairFrame frame = frame_of(i);
+    for_each_cell_of(rows, [&](std::int32_t cell, const Vec& offset) { scan_cell(i, frame, offset, cell, -1); });
   }
   plan_boundary(i);
   schedule(i);
@@ -523,7 +725,9 @@ void Engine::synchronise() {
   for (std::int32_t i = 0; i < static_cast<std::int32_t>(disks_.size()); ++i) bring_to_now(i);
   const double shift = now_;
   origin_ += shift;
-  for (auto& d : disks_) d.t = 0.0, d.pair_time -= shift, d.boundary_time -= shift;
+  for (auto& cell : cells_store_)
+    std::fill_n(cell.field(kFieldT), cell.size, 0.0);
+  for (auto& d : disks_) d.pair_time -= shift, d.boundary_time -= shift;
   for (auto& h : history_) h.last_collision -= shift;
   queue_.shift(shift);
   now_ = 0.0;
@@ -558,12 +762,24 @@ double Engine::max_overlap() const {
   double worst = 0.0;
   for (std::int32_t i = 0; i < static_cast<std::int32_t>(disks_.size()); ++i) {
     const Vec ri = position(i);
-    for_each_neighbour_cell(coordinates(i), [&](std::int32_t cell) {
-      for (std::int32_t j = head_[cell]; j >= 0; j = next_[j])
+    for_each_neighbour_cell(coordinates(i), [&](std::int32_t index, const Vec&) {
+      const Cell& cell = cells_store_[index];
+      for (std::int32_t k = 0; k < cell.size; ++k) {
+        const auto j = static_cast<std::int32_t>(cell.field(kFieldId)[k]);
         if (j > i) worst = std::max(worst, 1.0 - std::sqrt(norm2(separation(ri, position(j)))));
+      }
     });
   }
   return worst;
+}
+
+std::size_t Engine::memory_bytes() const {
+  std::size_t bytes = disks_.capacity() * sizeof(Disk) + cells_store_.capacity() * sizeof(Cell) +
+                      (collisions_.capacity() + collisions_at_adapt_.capacity()) * sizeof(std::uint32_t) +
+                      history_.capacity() * sizeof(Bookkeeping) + scratch_.capacity() * sizeof(double) +
+                      queue_.memory_bytes();
+  for (const auto& cell : cells_store_) bytes += cell.store.capacity() * sizeof(double);
+  return bytes;
 }
 
 void Engine::save(std::ostream& out) const {
@@ -573,16 +789,18 @@ void Engine::save(std::ostream& out) const {
   write_raw(out, cells_);
   write_raw(out, now_);
   write_raw(out, origin_);
+  write_raw(out, adapted_at_);
   write_raw(out, random_.state);
   write_raw(out, tally_);
   write_vector(out, disks_);
   write_vector(out, collisions_);
-  write_vector(out, partner_collisions_);
-  write_vector(out, boundary_);
+  write_vector(out, collisions_at_adapt_);
   write_vector(out, history_);
-  write_vector(out, head_);
-  write_vector(out, next_);
-  write_vector(out, previous_);
+  for (const auto& cell : cells_store_) {  // the order within a cell decides ties: kept
+    write_raw(out, cell.size);
+    for (int f = 0; f < kFields; ++f)
+      out.write(reinterpret_cast<const char*>(cell.field(f)), static_cast<std::streamsize>(cell.size * sizeof(double)));
+  }
 }
 
 void Engine::load(std::istream& in) {
@@ -595,21 +813,36 @@ void Engine::load(std::istream& in) {
   read_raw(in, L);
   read_raw(in, cells);
   if (!in || std::memcmp(magic, kCheckpointMagic, sizeof(magic)) != 0 || N != settings_.N ||
-      L != settings_.L || cells != cells_)
+      L != settings_.L || cells < 1 || cells > 32767)
     throw RuntimeFailure("checkpoint does not match this system");
+  set_grid(cells);
   read_raw(in, now_);
   read_raw(in, origin_);
+  read_raw(in, adapted_at_);
   read_raw(in, random_.state);
   read_raw(in, tally_);
-  read_vector(in, disks_);
-  read_vector(in, collisions_);
-  read_vector(in, partner_collisions_);
-  read_vector(in, boundary_);
-  read_vector(in, history_);
-  read_vector(in, head_);
-  read_vector(in, next_);
-  read_vector(in, previous_);
-  if (!in) throw RuntimeFailure("checkpoint is truncated");
+  const auto n = static_cast<std::uint64_t>(N);
+  read_vector(in, disks_, n);
+  read_vector(in, collisions_, n);
+  read_vector(in, collisions_at_adapt_, n);
+  read_vector(in, history_, n);
+  if (!in || disks_.size() != n || collisions_.size() != n || collisions_at_adapt_.size() != n || history_.size() != n)
+    throw RuntimeFailure("checkpoint does not match this system");
+  std::uint64_t stored = 0;
+  for (auto& cell : cells_store_) {
+    std::int32_t size = 0;
+    read_raw(in, size);
+    if (!in || size < 0 || static_cast<std::uint64_t>(size) > n - stored)
+      throw RuntimeFailure("checkpoint is truncated or corrupt");
+    stored += static_cast<std::uint64_t>(size);
+    const std::int32_t capacity = std::max(kCellBlock, (size + kCellBlock - 1) / kCellBlock * kCellBlock);
+    cell.store.assign(static_cast<std::size_t>(kFields) * capacity, kUnused);
+    cell.size = size;
+    cell.capacity = capacity;
+    for (int f = 0; f < kFields; ++f)
+      in.read(reinterpret_cast<char*>(cell.field(f)), static_cast<std::streamsize>(size * sizeof(double)));
+  }
+  if (!in || stored != n) throw RuntimeFailure("checkpoint is truncated or corrupt");
   queue_.reset(static_cast<std::int32_t>(disks_.size()));
   for (std::int32_t i = 0; i < static_cast<std::int32_t>(disks_.size()); ++i) schedule(i);
   queue_.rebuild(now_);

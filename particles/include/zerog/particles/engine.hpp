@@ -4,9 +4,13 @@
 // along -y.
 //
 // Scheduling, chosen for dilute gases (mean free path ~ 220 sigma) as well as dense ones:
-// - Cell lists whose side is set by the density (max(sigma, min(1.1 n^-1/2, 0.6 lambda))),
-//   so a crossing costs a few predictions and a free path a few crossings; `cell_size`
-//   overrides it.
+// - Cell lists storing their disks cell by cell, field by field (cell-major): a neighbour
+//   scan is one vectorised pass (AVX-512, AVX2 or SSE2, chosen at load time, bitwise
+//   alike), so cells holding ~10 disks cost little more to scan than cells holding one, and
+//   a dilute free path takes a few crossings instead of twenty.
+// - The cell side minimises a cost model (crossings against predictions, engine.cpp), fed
+//   with the measured event rate of every disk and re-chosen every 32 N events: clusters
+//   get small cells, a dilute gas large ones; `cell_size` fixes it instead.
 // - One calendar entry per particle: the earlier of its best pair event and its next
 //   boundary event (cell crossing or wall). A crossing keeps the pair event and only
 //   checks the disks of the cells that just became neighbours.
@@ -14,8 +18,7 @@
 //   partner that has changed velocity since makes it stale, and a stale event re-predicts.
 // - Delayed states: each disk's position and velocity are stored at its own last event
 //   time; the time origin is reset every kResetEvents events so long runs keep precision.
-// - A calendar queue (event_queue.hpp) and one 64-byte record per disk holding all that an
-//   event or a neighbour's prediction reads.
+// - A calendar queue (event_queue.hpp).
 #include <array>
 #include <cstdint>
 #include <iosfwd>
@@ -33,6 +36,12 @@ inline constexpr double kNever = std::numeric_limits<double>::infinity();
 
 /// Walls are numbered 2 * axis + side: 0 left, 1 right, 2 bottom, 3 top.
 inline constexpr std::array<const char*, 4> kWallNames{"left", "right", "bottom", "top"};
+
+/// What the pair-prediction kernel needs of the predicting disk and the box.
+struct PairFrame {
+  std::array<double, kDim> r{}, v{};
+  double now = 0, gravity = 0;
+};
 
 struct EngineSettings {
   std::int64_t N = 0;
@@ -91,6 +100,8 @@ class Engine {
   Vec momentum() const;
   /// Largest (sigma - distance) / sigma over all pairs now, 0 if none overlap.
   double max_overlap() const;
+  /// Bytes the engine holds (disks, cells, queue).
+  std::size_t memory_bytes() const;
 
   /// Exact state: a run loaded from it continues bit for bit as the saved one would.
   void save(std::ostream& out) const;
@@ -99,16 +110,27 @@ class Engine {
   static constexpr std::uint64_t kResetEvents = std::uint64_t{1} << 22;
 
  private:
-  // What an event or a neighbour's prediction reads, in one cache line: a dilute gas is
-  // bound by memory access to disks scattered over the box, not by arithmetic.
-  struct alignas(64) Disk {
-    Vec r, v;  // delayed state: r and v hold at local time t
-    double t = 0;
+  // By disk id: the planned events and where the disk's state lives.
+  struct Disk {
     double pair_time = kNever;      // best pair event ...
     double boundary_time = kNever;  // ... and next cell crossing or wall hit
     std::int32_t partner = -1;
-    std::array<std::int16_t, kDim> cell{};  // cell coordinates (at most 32767 cells a side)
+    std::uint32_t partner_collisions = 0;   // the partner's collision count when predicted
+    std::int32_t cell = 0, slot = 0;        // cell index and position in its arrays
+    std::array<std::int16_t, kDim> coords{};  // cell coordinates (at most 32767 cells a side)
+    std::uint8_t boundary = 0;              // packed boundary event
   };
+  // The disks of one cell, field by field (r, v, local time t, id), in one allocation of
+  // kFields * capacity doubles: a neighbour scan is one vectorised pass over contiguous
+  // arrays, so larger cells (fewer crossings per free path) cost little more to scan.
+  struct Cell {
+    std::vector<double> store;
+    std::int32_t size = 0, capacity = 0;
+    double* field(int f) { return store.data() + static_cast<std::size_t>(f) * capacity; }
+    const double* field(int f) const { return store.data() + static_cast<std::size_t>(f) * capacity; }
+  };
+  static constexpr int kFieldR = 0, kFieldV = kDim, kFieldT = 2 * kDim, kFieldId = 2 * kDim + 1,
+                       kFields = 2 * kDim + 2;
   // Boundary event of a disk, packed: axis in the low bits, then direction and wall flags.
   static constexpr std::uint8_t kUpward = 1 << 4, kWall = 1 << 5, kAxisMask = 0x0f;
   struct Bookkeeping {  // per-disk history for the TC model and collapse detection
@@ -117,15 +139,25 @@ class Engine {
   };
 
   void place_disks();
-  void build_cells();
   using CellCoordinates = std::array<int, kDim>;
-  void link(std::int32_t i, const CellCoordinates& cell);
-  void unlink(std::int32_t i);
+  void set_grid(int cells_per_side);
+  /// Moves every disk into a grid of the given cells a side and re-plans every disk.
+  void rebin_all(int cells_per_side);
+  /// Re-chooses the cell side from the state (automatic cell size only).
+  void adapt_grid();
+  /// The cells a side, in [fewest, most], of least expected work (cost model in engine.cpp);
+  /// with keep_unless_gain, the present grid unless the best is kAdaptGain cheaper.
+  int grid_for_cost(int fewest, int most, bool keep_unless_gain) const;
+  void insert(std::int32_t i, const CellCoordinates& cell, const Vec& r, const Vec& v, double t);
+  void remove(std::int32_t i);
   void bring_to_now(std::int32_t i);
-  Vec acceleration() const;
+  void set_velocity(std::int32_t i, const Vec& v);
+  Vec position_local(std::int64_t i, double t) const;  // t in the engine's time origin
+  Vec velocity_local(std::int64_t i, double t) const;
   Vec separation(const Vec& from, const Vec& to) const;  // minimum image
-  double pair_time(const Vec& ri, const Vec& vi, std::int32_t j) const;
-  void scan_cell(std::int32_t i, const Vec& ri, const Vec& vi, std::int32_t cell);
+  PairFrame frame_of(std::int32_t i) const;
+  /// Takes the earliest contact of disk i with the disks of a cell if it beats i's best.
+  void scan_cell(std::int32_t i, const PairFrame& frame, const Vec& offset, std::int32_t cell, std::int32_t skip_slot);
   void plan_pairs(std::int32_t i);
   void plan_boundary(std::int32_t i);
   void schedule(std::int32_t i);
@@ -134,28 +166,36 @@ class Engine {
   void cross_cell(std::int32_t i, int axis, int direction);
   std::int32_t cell_index(const CellCoordinates& c) const;
   CellCoordinates coordinates(std::int32_t i) const;
-  /// The coordinates next to and at `centre` along `axis` (wrapped or clipped); their count.
-  int neighbour_rows(int axis, int centre, std::array<int, 3>& rows) const;
-  /// Calls visit(cell index) for every combination of the given rows, x fastest.
+  CellCoordinates cell_of(const Vec& r) const;
+  struct NeighbourRows {  // per axis: the rows of cells, and where their disks appear
+    std::array<std::array<int, 3>, kDim> index{};
+    std::array<std::array<double, 3>, kDim> offset{};  // +-L across a periodic boundary
+    std::array<int, kDim> count{};
+  };
+  /// The rows next to and at `centre` along `axis` (wrapped or clipped); their count.
+  int neighbour_rows(int axis, int centre, NeighbourRows& rows) const;
+  /// Calls visit(cell index, offset) for every combination of the rows, x fastest.
   template <typename Visit>
-  void for_each_cell_of(const std::array<std::array<int, 3>, kDim>& rows, const std::array<int, kDim>& count,
-                        Visit&& visit) const;
-  /// Calls visit(cell index) for the cell and each neighbour (3^kDim, wrapped or clipped).
+  void for_each_cell_of(const NeighbourRows& rows, Visit&& visit) const;
+  /// The same for the cell and each neighbour (3^kDim, wrapped or clipped).
   template <typename Visit>
   void for_each_neighbour_cell(const CellCoordinates& cell, Visit&& visit) const;
 
   EngineSettings settings_;
   int cells_ = 1;
   double cell_side_ = 1;
+  int max_cells_per_side_ = 1;
   bool any_periodic_ = false;
   double now_ = 0, origin_ = 0;
   double collapse_interval_ = 0;
+  std::uint64_t adapt_interval_ = 0;  // events between cell-size choices (0: fixed size)
+  double adapted_at_ = 0;             // absolute time of the last choice
   std::vector<Disk> disks_;
-  std::vector<std::uint32_t> collisions_;          // velocity changes of each disk
-  std::vector<std::uint32_t> partner_collisions_;  // the partner's count when predicted
-  std::vector<std::uint8_t> boundary_;             // packed boundary event
+  std::vector<Cell> cells_store_;
+  std::vector<std::uint32_t> collisions_;           // velocity changes of each disk
+  std::vector<std::uint32_t> collisions_at_adapt_;  // ... at the last cell-size choice
   std::vector<Bookkeeping> history_;
-  std::vector<std::int32_t> head_, next_, previous_;
+  mutable std::vector<double> scratch_;  // pair times of one cell's disks
   mutable EventQueue queue_;  // finding the top moves the calendar, not the state
   Random random_;
   Tally tally_;

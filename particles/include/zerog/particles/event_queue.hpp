@@ -28,6 +28,9 @@ class EventQueue {
     rebuild(0.0);
   }
   std::int32_t size() const { return static_cast<std::int32_t>(node_.size()); }
+  std::size_t memory_bytes() const {
+    return node_.capacity() * sizeof(Node) + (head_.capacity() + heap_.capacity()) * sizeof(std::int32_t);
+  }
 
   std::int32_t top() {
     settle();
