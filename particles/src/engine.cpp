@@ -17,8 +17,9 @@ namespace {
 /// Cost model of the cell size, in units of one pair prediction in the vectorised kernel:
 /// an event's fixed cost (queue update, boundary time, state update), the cost of visiting
 /// a cell, empty or not, and the mean padding of a cell's slots to whole blocks. Fitted to
-/// instruction counts of bench/engine_bench over cell sides (README, "Particle engine
-/// speed"): optimum ~90 sigma at packing fraction 1e-3, 2-4 sigma at 0.1, both flat.
+/// instruction counts of bench/engine_bench over cell sides (README, "Particle engine:
+/// design and speed"): it picks 86 sigma at packing fraction 1e-3 (measured best 92) and
+/// 4.4 sigma at 0.1 (measured best 2-2.5, 10 % fewer instructions).
 constexpr double kEventCost = 20, kCellVisitCost = 12, kBlockPadding = 4;
 /// The cell side is re-chosen every kAdaptEventsPerDisk * N events, among sides within a
 /// factor kAdaptRange of the present one, and changed only if the model expects a gain of
@@ -27,6 +28,8 @@ constexpr std::uint64_t kAdaptEventsPerDisk = 32;
 constexpr double kAdaptRange = 2.0, kAdaptStep = 1.1, kAdaptGain = 0.1;
 /// Cell capacities are whole blocks of this many disks, which the kernel scans in full.
 constexpr std::int32_t kCellBlock = 4;
+/// Cells of at most this many disks are scanned inline, without the vector kernel.
+constexpr std::int32_t kScalarScan = 2;
 /// What unused slots hold: the kernel's comparisons with NaN fail, so they never collide.
 constexpr double kUnused = std::numeric_limits<double>::quiet_NaN();
 /// At most this many cells per disk: bounds the memory of the grid (16 bytes a cell).
@@ -66,49 +69,57 @@ bool conserves_momentum(const EngineSettings& s, int axis) {
   return true;
 }
 
-/// Times from now to the contact of the frame's disk with each of the n disks stored field
-/// by field at `store` (capacity `stride`, unused slots NaN), or +inf, into `out`; returns
-/// how many come before `limit` (most scans find none, and then nobody searches `out`). The
-/// disk at `skip` (the frame's own, or -1) never collides. Both disks feel the same
-/// acceleration, so their relative motion is a straight line: the stable root of
-/// |r + w t|^2 = 1, receding pairs skipped, pairs overlapping by round-off while approaching
-/// due at once. Periodic images are the caller's: it shifts the frame per cell. Branch-free
-/// over whole blocks so that it vectorises.
+/// Time from now to the contact of the frame's disk (its position already shifted to the
+/// cell's periodic image) with a disk of position r and velocity v at local time t, or
+/// +inf. Both disks feel the same acceleration, so their relative motion is a straight
+/// line: the stable root of |r + w t|^2 = 1, receding pairs skipped, pairs overlapping by
+/// round-off while approaching due at once; NaN (unused) slots fail b < 0. Branch-free, so
+/// that loops over it vectorise.
+template <bool Gravity>
+[[gnu::always_inline]] inline double contact_time(const std::array<double, kDim>& r,
+                                                  const std::array<double, kDim>& v, double t, const PairFrame& f) {
+  const double dt = f.now - t;
+  double rr = -1.0, b = 0.0, ww = 0.0;
+#pragma GCC unroll 3
+  for (int a = 0; a < kDim; ++a) {
+    double d = r[a] + v[a] * dt - f.r[a];
+    double w = v[a] - f.v[a];
+    if constexpr (Gravity)
+      if (a == 1) d -= 0.5 * f.gravity * dt * dt, w -= f.gravity * dt;
+    rr += d * d, b += d * w, ww += w * w;
+  }
+  const double disc = b * b - ww * rr;
+  const double root = rr / (std::sqrt(std::max(disc, 0.0)) - b);
+  const double when = rr <= 0.0 ? 0.0 : root;
+  return (b < 0.0) & (disc >= 0.0) ? when : kNever;
+}
+
+/// Slot k of a cell's store (capacity `stride`) for contact_time.
+[[gnu::always_inline]] inline void load_slot(const double* __restrict store, std::int64_t stride, std::int64_t k,
+                                             std::array<double, kDim>& r, std::array<double, kDim>& v, double& t) {
+  for (int a = 0; a < kDim; ++a) r[a] = store[a * stride + k], v[a] = store[(kDim + a) * stride + k];
+  t = store[2 * kDim * stride + k];
+}
+
+/// contact_time for every slot of whole blocks covering the n disks at `store` (capacity
+/// `stride`) into `out`, the disk at `skip` (the frame's own, or -1) excluded; returns how
+/// many come before `limit` (most scans find none, and then nobody searches `out`).
 template <bool Gravity>
 [[gnu::always_inline]] inline std::int32_t pair_times_body(const double* __restrict store, std::int32_t stride,
                                                           std::int32_t n, std::int32_t skip, double limit,
-                                                          const PairFrame& frame, const Vec& offset,
-                                                          double* __restrict out) {
+                                                          const PairFrame& frame, double* __restrict out) {
   // Locals and restrict pointers: the loop must see that nothing it writes is read again;
   // 64-bit counters and indices, as wide as the doubles (mixed widths halve the vectors).
-  PairFrame f = frame;
-  for (int a = 0; a < kDim; ++a) f.r[a] -= offset[a];  // the disk as the cell's disks see it
-  const double* __restrict t = store + static_cast<std::size_t>(2 * kDim) * stride;
-  std::array<const double*, kDim> position{}, velocity{};
-  for (int a = 0; a < kDim; ++a) {
-    position[a] = store + static_cast<std::size_t>(a) * stride;
-    velocity[a] = store + static_cast<std::size_t>(kDim + a) * stride;
-  }
-  const double half_gravity = 0.5 * f.gravity;
+  const PairFrame f = frame;
   std::int64_t sooner = 0;
-  const std::int64_t self = skip, padded = (std::int64_t{n} + kCellBlock - 1) / kCellBlock * kCellBlock;
+  const std::int64_t self = skip, width = stride;
+  const std::int64_t padded = (std::int64_t{n} + kCellBlock - 1) / kCellBlock * kCellBlock;
   for (std::int64_t k = 0; k < padded; ++k) {  // whole blocks: the NaN slots cost less than a remainder loop
-    const double dt = f.now - t[k];
-    double rr = -1.0, b = 0.0, ww = 0.0;
-#pragma GCC unroll 3
-    for (int a = 0; a < kDim; ++a) {
-      const double v = velocity[a][k];
-      double d = position[a][k] + v * dt - f.r[a];
-      double w = v - f.v[a];
-      if constexpr (Gravity)
-        if (a == 1) d -= half_gravity * dt * dt, w -= f.gravity * dt;
-      rr += d * d, b += d * w, ww += w * w;
-    }
-    const double disc = b * b - ww * rr;
-    const double root = rr / (std::sqrt(std::max(disc, 0.0)) - b);
-    const double when = rr <= 0.0 ? 0.0 : root;
-    const bool hit = (b < 0.0) & (disc >= 0.0) & (k != self);  // NaN slots fail b < 0
-    out[k] = hit ? when : kNever;
+    std::array<double, kDim> r, v;
+    double t;
+    load_slot(store, width, k, r, v, t);
+    const double when = contact_time<Gravity>(r, v, t, f);
+    out[k] = k != self ? when : kNever;
     sooner += out[k] < limit;
   }
   return static_cast<std::int32_t>(sooner);
@@ -118,14 +129,13 @@ template <bool Gravity>
 // the clones bitwise equal.
 __attribute__((target_clones("avx512f", "avx2", "default")))
 std::int32_t pair_times(const double* __restrict store, std::int32_t stride, std::int32_t n, std::int32_t skip,
-                        double limit, const PairFrame& frame, const Vec& offset, double* __restrict out) {
-  return pair_times_body<false>(store, stride, n, skip, limit, frame, offset, out);
+                        double limit, const PairFrame& frame, double* __restrict out) {
+  return pair_times_body<false>(store, stride, n, skip, limit, frame, out);
 }
 __attribute__((target_clones("avx512f", "avx2", "default")))
 std::int32_t pair_times_in_gravity(const double* __restrict store, std::int32_t stride, std::int32_t n,
-                                   std::int32_t skip, double limit, const PairFrame& frame, const Vec& offset,
-                                   double* __restrict out) {
-  return pair_times_body<true>(store, stride, n, skip, limit, frame, offset, out);
+                                   std::int32_t skip, double limit, const PairFrame& frame, double* __restrict out) {
+  return pair_times_body<true>(store, stride, n, skip, limit, frame, out);
 }
 
 template <typename T>
@@ -379,7 +389,8 @@ void Engine::place_disks() {
 int Engine::grid_for_cost(int fewest, int most, bool keep_unless_gain) const {
   // Expected work per unit time of a grid of m cells a side, in pair predictions: every
   // velocity change scans the 3^d cells around the disk, every crossing the 3^(d-1) that
-  // became neighbours; a disk whose free path is shorter than a cell crosses diffusively.
+  // became neighbours. A disk crosses cell boundaries at about its speed over the side,
+  // whatever its free path (one shorter than a cell makes it cross back and forth).
   // Event rates are those measured since the last choice, or the uniform gas's at start.
   const auto n = static_cast<std::int32_t>(disks_.size());
   const double elapsed = time() - adapted_at_;
@@ -411,8 +422,7 @@ int Engine::grid_for_cost(int fewest, int most, bool keep_unless_gain) const {
     double total = 0;
     for (std::int32_t i = 0; i < n; ++i) {
       const double others = count[index[i]] - 1;
-      const double free_path = speed[i] / std::max(rate[i], 1e-300);
-      const double crossings = speed[i] / side * std::min(1.0, free_path / side);
+      const double crossings = speed[i] / side;
       const double scan = kCellVisitCost + kBlockPadding + others;
       total += rate[i] * (kEventCost + full * scan) + crossings * (kEventCost + layer * scan);
     }
@@ -523,15 +533,31 @@ void Engine::scan_cell(std::int32_t i, const PairFrame& frame, const Vec& offset
                        std::int32_t skip_slot) {
   const Cell& cell = cells_store_[index];
   if (cell.size == 0) return;
-  if (scratch_.size() < static_cast<std::size_t>(cell.capacity)) scratch_.resize(static_cast<std::size_t>(cell.capacity));
   Disk& d = disks_[i];
-  const auto kernel = settings_.gravity != 0.0 ? pair_times_in_gravity : pair_times;
-  if (kernel(cell.store.data(), cell.capacity, cell.size, skip_slot, d.pair_time - now_, frame, offset,
-             scratch_.data()) == 0)
-    return;
-  const auto k = std::min_element(scratch_.begin(), scratch_.begin() + cell.size) - scratch_.begin();
-  const auto j = static_cast<std::int32_t>(cell.field(kFieldId)[k]);
-  d.pair_time = now_ + scratch_[k];
+  PairFrame image = frame;  // the disk as the cell's disks see it
+  for (int a = 0; a < kDim; ++a) image.r[a] -= offset[a];
+  const bool gravity = settings_.gravity != 0.0;
+  std::int32_t best = -1;
+  double earliest = d.pair_time - now_;
+  if (cell.size <= kScalarScan) {  // a call into the vector kernel costs more than these few
+    for (std::int32_t k = 0; k < cell.size; ++k) {
+      if (k == skip_slot) continue;
+      std::array<double, kDim> r, v;
+      double t;
+      load_slot(cell.store.data(), cell.capacity, k, r, v, t);
+      const double when = gravity ? contact_time<true>(r, v, t, image) : contact_time<false>(r, v, t, image);
+      if (when < earliest) earliest = when, best = k;
+    }
+  } else {
+    if (scratch_.size() < static_cast<std::size_t>(cell.capacity)) scratch_.resize(static_cast<std::size_t>(cell.capacity));
+    const auto kernel = gravity ? pair_times_in_gravity : pair_times;
+    if (kernel(cell.store.data(), cell.capacity, cell.size, skip_slot, earliest, image, scratch_.data()) == 0) return;
+    best = static_cast<std::int32_t>(std::min_element(scratch_.begin(), scratch_.begin() + cell.size) - scratch_.begin());
+    earliest = scratch_[best];
+  }
+  if (best < 0) return;
+  const auto j = static_cast<std::int32_t>(cell.field(kFieldId)[best]);
+  d.pair_time = now_ + earliest;
   d.partner = j;
   d.partner_collisions = collisions_[j];
 }
