@@ -14,13 +14,16 @@
 namespace zerog::particles {
 namespace {
 
+/// Cells of at most this many disks are scanned inline, without the vector kernel.
+constexpr std::int32_t kScalarScan = 2;
 /// Cost model of the cell size, in units of one pair prediction in the vectorised kernel:
-/// an event's fixed cost (queue update, boundary time, state update), the cost of visiting
-/// a cell, empty or not, and the mean padding of a cell's slots to whole blocks. Fitted to
-/// instruction counts of bench/engine_bench over cell sides (README, "Particle engine:
-/// design and speed"): it picks 86 sigma at packing fraction 1e-3 (measured best 92) and
-/// 4.4 sigma at 0.1 (measured best 2-2.5, 10 % fewer instructions).
-constexpr double kEventCost = 20, kCellVisitCost = 12, kBlockPadding = 4;
+/// an event's fixed cost (queue update, boundary time, state update), a cell visit, one
+/// inline (scalar) prediction, and a kernel call with its padding to whole blocks. Fitted
+/// to instruction counts of bench/engine_bench over cell sides (README, "Particle engine:
+/// design and speed"): it picks 78 sigma at packing fraction 1e-3 (best measured ~90,
+/// flat) and 2.5 sigma at 0.1 (best measured 2-2.5).
+constexpr double kEventCost = 43, kCellVisitCost = 1, kScalarPredictionCost = 4, kKernelCallCost = 3,
+                 kKernelPadding = 2;
 /// The cell side is re-chosen every kAdaptEventsPerDisk * N events, among sides within a
 /// factor kAdaptRange of the present one, and changed only if the model expects a gain of
 /// more than kAdaptGain.
@@ -28,8 +31,6 @@ constexpr std::uint64_t kAdaptEventsPerDisk = 32;
 constexpr double kAdaptRange = 2.0, kAdaptStep = 1.1, kAdaptGain = 0.1;
 /// Cell capacities are whole blocks of this many disks, which the kernel scans in full.
 constexpr std::int32_t kCellBlock = 4;
-/// Cells of at most this many disks are scanned inline, without the vector kernel.
-constexpr std::int32_t kScalarScan = 2;
 /// What unused slots hold: the kernel's comparisons with NaN fail, so they never collide.
 constexpr double kUnused = std::numeric_limits<double>::quiet_NaN();
 /// At most this many cells per disk: bounds the memory of the grid (16 bytes a cell).
@@ -421,9 +422,12 @@ int Engine::grid_for_cost(int fewest, int most, bool keep_unless_gain) const {
     }
     double total = 0;
     for (std::int32_t i = 0; i < n; ++i) {
-      const double others = count[index[i]] - 1;
+      // The disk's own cell stands for its neighbours: the others in it are distributed as
+      // the disks in a neighbour cell are.
+      const std::int32_t others = count[index[i]] - 1;
       const double crossings = speed[i] / side;
-      const double scan = kCellVisitCost + kBlockPadding + others;
+      const double scan = kCellVisitCost + (others <= kScalarScan ? kScalarPredictionCost * others
+                                                                   : kKernelCallCost + kKernelPadding + others);
       total += rate[i] * (kEventCost + full * scan) + crossings * (kEventCost + layer * scan);
     }
     return total;
@@ -532,10 +536,15 @@ PairFrame Engine::frame_of(std::int32_t i) const {
 void Engine::scan_cell(std::int32_t i, const PairFrame& frame, const Vec& offset, std::int32_t index,
                        std::int32_t skip_slot) {
   const Cell& cell = cells_store_[index];
-  if (cell.size == 0) return;
   Disk& d = disks_[i];
-  PairFrame image = frame;  // the disk as the cell's disks see it
-  for (int a = 0; a < kDim; ++a) image.r[a] -= offset[a];
+  PairFrame shifted;  // the disk as the cell's disks see it, across a periodic boundary
+  const PairFrame* seen = &frame;
+  if (std::any_of(offset.c.begin(), offset.c.end(), [](double o) { return o != 0.0; })) {
+    shifted = frame;
+    for (int a = 0; a < kDim; ++a) shifted.r[a] -= offset[a];
+    seen = &shifted;
+  }
+  const PairFrame& image = *seen;
   const bool gravity = settings_.gravity != 0.0;
   std::int32_t best = -1;
   double earliest = d.pair_time - now_;
@@ -568,7 +577,7 @@ void Engine::plan_pairs(std::int32_t i) {
   d.partner = -1;
   const PairFrame frame = frame_of(i);
   for_each_neighbour_cell(coordinates(i), [&](std::int32_t cell, const Vec& offset) {
-    scan_cell(i, frame, offset, cell, cell == d.cell ? d.slot : -1);
+    if (cells_store_[cell].size > 0) scan_cell(i, frame, offset, cell, cell == d.cell ? d.slot : -1);
   });
 }
 
@@ -741,7 +750,9 @@ void Engine::cross_cell(std::int32_t i, int axis, int direction) {
       if (along == cells_ - 1 && direction < 0) rows.offset[a][0] = -settings_.L;
     }
     const PairFrame frame = frame_of(i);
-    for_each_cell_of(rows, [&](std::int32_t cell, const Vec& offset) { scan_cell(i, frame, offset, cell, -1); });
+    for_each_cell_of(rows, [&](std::int32_t cell, const Vec& offset) {
+      if (cells_store_[cell].size > 0) scan_cell(i, frame, offset, cell, -1);
+    });
   }
   plan_boundary(i);
   schedule(i);

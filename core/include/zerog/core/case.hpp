@@ -51,7 +51,7 @@ struct ParticleSettings {
   std::array<int, 2> grid{16, 16};      ///< bins for the hydrodynamic fields [nx, ny]
   double checkpoint_interval = 600.0;   ///< wall-clock seconds between checkpoints, 0 = never
   double tc_time = 0.0;                 ///< TC-model duration in tau (0 = off)
-  double cell_size = 0.0;               ///< neighbour-cell side in sigma (0 = chosen by density)
+  double cell_size = 0.0;               ///< neighbour-cell side in sigma (0 = the engine's cost model)
   double sample_interval = 0.0;         ///< tau between field snapshots (0 = half a mean free time)
 };
 

@@ -156,7 +156,8 @@ class Engine {
   Vec velocity_local(std::int64_t i, double t) const;
   Vec separation(const Vec& from, const Vec& to) const;  // minimum image
   PairFrame frame_of(std::int32_t i) const;
-  /// Takes the earliest contact of disk i with the disks of a cell if it beats i's best.
+  /// Takes the earliest contact of disk i with the disks of a (non-empty) cell if it beats
+  /// i's best.
   void scan_cell(std::int32_t i, const PairFrame& frame, const Vec& offset, std::int32_t cell, std::int32_t skip_slot);
   void plan_pairs(std::int32_t i);
   void plan_boundary(std::int32_t i);
