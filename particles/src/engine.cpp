@@ -33,7 +33,7 @@ constexpr double kAdaptRange = 2.0, kAdaptStep = 1.1, kAdaptGain = 0.1;
 constexpr std::int32_t kCellBlock = 4;
 /// What unused slots hold: the kernel's comparisons with NaN fail, so they never collide.
 constexpr double kUnused = std::numeric_limits<double>::quiet_NaN();
-/// At most this many cells per disk: bounds the memory of the grid (16 bytes a cell).
+/// At most this many cells per disk: bounds the memory of the grid (32 bytes an empty cell).
 constexpr double kMaxCellsPerDisk = 16;
 /// Collisions of one disk less than this many mean free times apart count as rapid; a
 /// thousand in a row is inelastic collapse.
