@@ -187,7 +187,8 @@ Engine::Engine(const EngineSettings& settings) : settings_(settings), random_(se
                               [](WallKind w) { return w == WallKind::periodic; });
   if (any_periodic_ && settings.L < 3.0)
     throw InputError(fmt::format("a periodic box needs a side of at least 3 sigma (L = {:.6g})", settings.L));
-  const int fewest = any_periodic_ ? 3 : 1;
+  min_cells_per_side_ = any_periodic_ ? 3 : 1;  // a periodic axis needs three distinct rows
+  const int fewest = min_cells_per_side_;
   const double by_memory = std::pow(kMaxCellsPerDisk * std::max<double>(settings.N, 1), 1.0 / kDim);
   max_cells_per_side_ = std::clamp(static_cast<int>(std::min(std::floor(settings.L), by_memory)), fewest, 32767);
   const double density = static_cast<double>(settings.N) / std::pow(settings.L, kDim);
@@ -236,9 +237,9 @@ Engine::CellCoordinates Engine::cell_of(const Vec& r) const {
   return c;
 }
 
-int Engine::neighbour_rows(int axis, int centre, NeighbourRows& rows) const {
+int Engine::neighbour_rows(int axis, int centre, NeighbourRows& rows, int first, int last) const {
   int count = 0;
-  for (int o = -1; o <= 1; ++o) {
+  for (int o = first; o <= last; ++o) {
     int x = centre + o;
     double offset = 0.0;  // where the row's disks appear, seen from the centre row
     if (settings_.walls[axis] == WallKind::periodic) {
@@ -409,11 +410,10 @@ int Engine::grid_for_cost(int fewest, int most, bool keep_unless_gain) const {
                           : 2.0 * std::sqrt(std::numbers::pi) * density * chi * std::sqrt(settings_.T_initial);
   }
   const double full = ipow(3, kDim), layer = ipow(3, kDim - 1);
-  std::vector<std::int32_t> count;
+  std::vector<std::int32_t> count, index(static_cast<std::size_t>(n));
   auto cost = [&](int m) {
     const double side = settings_.L / m;
     count.assign(static_cast<std::size_t>(ipow(m, kDim)), 0);
-    std::vector<std::int32_t> index(static_cast<std::size_t>(n));
     for (std::int32_t i = 0; i < n; ++i) {
       std::int32_t k = 0;
       for (int a = kDim - 1; a >= 0; --a) k = k * m + std::clamp(static_cast<int>(r[i][a] / side), 0, m - 1);
@@ -446,8 +446,7 @@ int Engine::grid_for_cost(int fewest, int most, bool keep_unless_gain) const {
 }
 
 void Engine::adapt_grid() {
-  const int fewest = any_periodic_ ? 3 : 1;
-  const int low = std::max(fewest, static_cast<int>(std::floor(cells_ / kAdaptRange)));
+  const int low = std::max(min_cells_per_side_, static_cast<int>(std::floor(cells_ / kAdaptRange)));
   const int high = std::min(max_cells_per_side_, static_cast<int>(std::ceil(cells_ * kAdaptRange)));
   const int chosen = grid_for_cost(low, high, true);
   collisions_at_adapt_ = collisions_;
@@ -735,20 +734,10 @@ void Engine::cross_cell(std::int32_t i, int axis, int direction) {
   ++tally_.cell_crossings;
   // The layer of cells that just became neighbours: one step further along `axis`, and
   // the neighbouring rows (wrapped or clipped) along every other axis.
-  int along = c[axis] + direction;
-  if (settings_.walls[axis] == WallKind::periodic) along = (along + cells_) % cells_;
-  else if (along < 0 || along >= cells_) along = -1;  // a wall: nothing beyond
-  if (along >= 0) {
-    NeighbourRows rows;
-    for (int a = 0; a < kDim; ++a) {
-      if (a != axis) {
-        neighbour_rows(a, c[a], rows);
-        continue;
-      }
-      rows.index[a][0] = along, rows.count[a] = 1, rows.offset[a][0] = 0.0;
-      if (along == 0 && direction > 0) rows.offset[a][0] = settings_.L;  // wrapped
-      if (along == cells_ - 1 && direction < 0) rows.offset[a][0] = -settings_.L;
-    }
+  NeighbourRows rows;
+  for (int a = 0; a < kDim; ++a)
+    if (a != axis) neighbour_rows(a, c[a], rows);
+  if (neighbour_rows(axis, c[axis], rows, direction, direction) > 0) {  // none beyond a wall
     const PairFrame frame = frame_of(i);
     for_each_cell_of(rows, [&](std::int32_t cell, const Vec& offset) {
       if (cells_store_[cell].size > 0) scan_cell(i, frame, offset, cell, -1);

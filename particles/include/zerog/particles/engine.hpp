@@ -173,8 +173,8 @@ class Engine {
     std::array<std::array<double, 3>, kDim> offset{};  // +-L across a periodic boundary
     std::array<int, kDim> count{};
   };
-  /// The rows next to and at `centre` along `axis` (wrapped or clipped); their count.
-  int neighbour_rows(int axis, int centre, NeighbourRows& rows) const;
+  /// The rows centre + first ... centre + last along `axis` (wrapped or clipped); their count.
+  int neighbour_rows(int axis, int centre, NeighbourRows& rows, int first = -1, int last = 1) const;
   /// Calls visit(cell index, offset) for every combination of the rows, x fastest.
   template <typename Visit>
   void for_each_cell_of(const NeighbourRows& rows, Visit&& visit) const;
@@ -185,7 +185,7 @@ class Engine {
   EngineSettings settings_;
   int cells_ = 1;
   double cell_side_ = 1;
-  int max_cells_per_side_ = 1;
+  int min_cells_per_side_ = 1, max_cells_per_side_ = 1;
   bool any_periodic_ = false;
   double now_ = 0, origin_ = 0;
   double collapse_interval_ = 0;
@@ -196,7 +196,7 @@ class Engine {
   std::vector<std::uint32_t> collisions_;           // velocity changes of each disk
   std::vector<std::uint32_t> collisions_at_adapt_;  // ... at the last cell-size choice
   std::vector<Bookkeeping> history_;
-  mutable std::vector<double> scratch_;  // pair times of one cell's disks
+  std::vector<double> scratch_;  // pair times of one cell's disks
   mutable EventQueue queue_;  // finding the top moves the calendar, not the state
   Random random_;
   Tally tally_;
