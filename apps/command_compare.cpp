@@ -31,6 +31,7 @@ Action add_compare(CLI::App& app) {
       "DIR/summary.json, report.md, plots/map_L<L>.png and plots/fields_vs_knudsen.png");
   struct Options {
     std::string run, base, out = "out/compare", continuum;
+    std::vector<std::string> set;
     bool overwrite = false;
     int grid = 0, steps = 10, nev = 8;
   };
@@ -45,8 +46,12 @@ Action add_compare(CLI::App& app) {
   command->add_option("--steps", o->steps, "Sweep: alpha_w scan steps of the continuum threshold search")
       ->default_val(10)->check(CLI::Range(1, 1000));
   command->add_option("--nev", o->nev, "Sweep: eigenvalues per continuum solve")->default_val(8)->check(CLI::Range(1, 500));
+  command->add_option("--set", o->set,
+                      "Sweep: a case key for the continuum side, e.g. --set continuum.model=grad13 (repeatable)");
   return [=] {
     namespace fs = std::filesystem;
+    if (!o->base.empty() && !o->set.empty())
+      throw InputError("--set applies to zerog compare SWEEP_DIR; a single comparison takes the continuum folder as it is");
     if (o->base.empty()) {
       if (!fs::exists(fs::path(o->run) / "sweep.json"))
         throw InputError(fmt::format("{}: neither a sweep folder (sweep.json) nor, without BASE_DIR, comparable", o->run));
@@ -60,6 +65,7 @@ Action add_compare(CLI::App& app) {
       if (!o->continuum.empty()) settings.continuum = o->continuum;
       if (o->grid > 0) settings.grid = std::array<int, 2>{o->grid, o->grid};
       settings.steps = o->steps, settings.nev = o->nev;
+      for (const auto& text : o->set) settings.overrides.push_back(parse_override(text));
       const auto result = coupling::compare_sweep(settings);
       if (rank != 0) return 0;
       const fs::path out = o->out;

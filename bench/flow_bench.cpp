@@ -1,8 +1,10 @@
 // Seconds per steady-flow solve (zerog flow: the base state, then Newton with the exact
-// Jacobian and LU by MUMPS) for the large reference box with kinetic walls, alpha = 0.9,
-// alpha_w = 0.6, against grid size. One rank, or `mpirun -n 2 flow_bench`.
+// Jacobian and LU by MUMPS; for the 13-moment model the Navier-Stokes flow first) for the
+// large reference box with kinetic walls, alpha = 0.9, alpha_w = 0.6, against grid size and
+// model. One rank, or `mpirun -n 2 flow_bench`.
 //   flow_bench [N ...]   (grid sides; default 64 128 256) [-- PETSc options]
 #include <cstdio>
+#include <string>
 
 #include <mpi.h>
 

@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
-# The steady continuum flow against particle runs, case by case: for each case file,
-#   zerog flow with fixed and with kinetic walls, zerog compare against the particle run
-#   RUNS/<case name> (from scripts/run_cases.sh or zerog simulate --out RUNS/<case name>),
-# then one table row per case and wall model (Markdown, on stdout).
+# The steady continuum flows against particle runs, case by case: for each case file,
+#   zerog flow with Navier-Stokes and fixed walls, Navier-Stokes and kinetic walls, and the
+#   13-moment model (kinetic walls), zerog compare against the particle run RUNS/<case name>
+#   (from scripts/run_cases.sh or zerog simulate --out RUNS/<case name>),
+# then one table row per case and model (Markdown, on stdout).
 #   bash scripts/flow_table.sh RUNS OUT case.toml ... [-- --set continuum.grid=[128,128] ...]
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -13,30 +14,35 @@ while [ $# -gt 0 ]; do
   if [ "$1" = "--" ]; then shift; extra=("$@"); break; fi
   cases+=("$1"); shift
 done
-zerog=build/apps/zerog
+zerog=${ZEROG:-build/apps/zerog}  # the program (a copy lets a long table run beside rebuilds)
 for c in "${cases[@]}"; do
   name=$(basename "$c" .toml)
-  for walls in fixed kinetic; do
-    "$zerog" flow "$c" --set continuum.walls=$walls "${extra[@]}" --overwrite --out "$out/$name/flow-$walls" > /dev/null
-    "$zerog" compare "$runs/$name" "$out/$name/flow-$walls" --overwrite --out "$out/$name/compare-$walls" > /dev/null
+  for model in fixed kinetic grad13; do
+    case $model in
+      grad13) options=(--set continuum.model=grad13 --set continuum.walls=kinetic) ;;
+      *) options=(--set continuum.walls=$model) ;;
+    esac
+    "$zerog" flow "$c" "${options[@]}" "${extra[@]}" --overwrite --out "$out/$name/flow-$model" > /dev/null
+    "$zerog" compare "$runs/$name" "$out/$name/flow-$model" --overwrite --out "$out/$name/compare-$model" > /dev/null
   done
 done
 /usr/bin/python3 - "$out" "${cases[@]}" <<'PY'
 import json, os, sys
 out, cases = sys.argv[1], sys.argv[2:]
-print("| case | walls | T bulk | T thermal-wall bins | T sidewall bins | (P_yy-P_xx)/p bulk, particles / continuum | "
+print("| case | model | T bulk | T thermal-wall bins | T sidewall bins | (P_yy-P_xx)/p bulk, particles / continuum | "
       "u_max particles / continuum | cells | flow centres | lower-left cell, particles / continuum |")
 print("|---|---|---|---|---|---|---|---|---|---|")
 sense = {None: "none", 1: "ccw", -1: "cw"}
 for c in cases:
     name = os.path.basename(c)[:-5]
-    for walls in ("fixed", "kinetic"):
-        s = json.load(open(f"{out}/{name}/compare-{walls}/summary.json"))
+    for model in ("fixed", "kinetic", "grad13"):
+        s = json.load(open(f"{out}/{name}/compare-{model}/summary.json"))
         T, f, st = s["comparison"]["T"], s["flow"]["normal_stress_difference"]["bulk"], s["structure"]
         pct = lambda r: f"{100 * r['relative_difference']:+.1f} %"
         mean2 = lambda a, b: {"relative_difference": 0.5 * (T[a]["relative_difference"] + T[b]["relative_difference"])}
         p, q = st["particles"], st["continuum"]
-        print(f"| {name} | {walls} | {pct(T['bulk'])} | {pct(mean2('bottom', 'top'))} | {pct(mean2('left', 'right'))} | "
+        label = {"fixed": "NS, fixed walls", "kinetic": "NS, kinetic walls", "grad13": "Grad13"}[model]
+        print(f"| {name} | {label} | {pct(T['bulk'])} | {pct(mean2('bottom', 'top'))} | {pct(mean2('left', 'right'))} | "
               f"{f['particles']:+.3f} / {f['continuum']:+.4f} | {p['u_max']:.4f} ± {p.get('u_max_err', 0):.4f} / "
               f"{q['u_max']:.4f} | {p['n_cells']} / {q['n_cells']} | {p['n_flow_centers']} / {q['n_flow_centers']} | "
               f"{sense[p['lower_left_sign']]} / {sense[q['lower_left_sign']]} |")

@@ -15,6 +15,7 @@
 #include <gtest/gtest.h>
 
 #include "gauss_legendre.hpp"
+#include "fourier_exact.hpp"
 #include "manufactured.hpp"
 #include "wavy_state.hpp"
 #include "zerog/continuum/base_state.hpp"
@@ -317,36 +318,11 @@ TEST(Flow, ElasticGasBetweenEqualThermalWallsIsUniformWithKineticWalls) {
   EXPECT_NEAR(uniform[3], 1.0, 1e-14);
 }
 
-/// The elastic Fourier flow between thermal walls at T_b and T_t with the kinetic jump, exactly:
-/// psi = T^(3/2) is linear between the gas temperatures at the walls, q = -(8/3) dpsi/dy, and
-/// each wall's jump condition A(T_g) (T_g - T_w) = -q_n with q_n the heat flux into the gas;
-/// the pressure from the particle number, P <1/T> = 1. Newton on (T_gb, T_gt).
-std::array<double, 3> fourier_exact(double L, double Tb, double Tt) {
-  auto residual = [&](double gb, double gt) {
-    const double pb = std::pow(gb, 1.5), pt = std::pow(gt, 1.5);
-    const double q = -(8.0 / 3.0) * (pt - pb) / L;
-    const double mean_inverse = pt != pb ? 3.0 * (std::cbrt(pt) - std::cbrt(pb)) / (pt - pb) : 1.0 / gb;
-    const double P = 1.0 / mean_inverse;
-    return std::array<double, 3>{kinetic::jump_conductance(gb, P) * (gb - Tb) + q,
-                                 kinetic::jump_conductance(gt, P) * (gt - Tt) - q, P};
-  };
-  double gb = Tb, gt = Tt;
-  for (int it = 0; it < 50; ++it) {
-    const auto r = residual(gb, gt);
-    const double e = 1e-7;
-    const auto rb = residual(gb + e, gt), rt = residual(gb, gt + e);
-    const double a = (rb[0] - r[0]) / e, b = (rt[0] - r[0]) / e, c = (rb[1] - r[1]) / e, d = (rt[1] - r[1]) / e;
-    const double det = a * d - b * c;
-    gb -= (d * r[0] - b * r[1]) / det, gt -= (-c * r[0] + a * r[1]) / det;
-  }
-  return {gb, gt, residual(gb, gt)[2]};
-}
-
 TEST(Flow, ElasticFourierFlowHasTheDerivedTemperatureJump) {
   // Walls at 1.6 and 0.6 (periodic sides), L = 20 lambda: the discrete gas temperatures at the
   // walls converge at second order to the exact solution with the jump condition.
   const double L = 20, Tb = 1.6, Tt = 0.6;
-  const auto exact = fourier_exact(L, Tb, Tt);
+  const auto exact = zerog::testing::fourier_exact(L, Tb, Tt);
   std::printf("exact: gas at the walls %.8f and %.8f (walls %.2f, %.2f), P~ %.8f\n", exact[0], exact[1], Tb, Tt,
               exact[2]);
   std::vector<double> errors;
@@ -372,7 +348,7 @@ TEST(Flow, ElasticFourierFlowHasTheDerivedTemperatureJump) {
   // In the limit of a small temperature difference the jump is c lambda_local dT/dn with the
   // derived coefficient c = 4 sqrt(2 pi) / 3 (docs/continuum.md), lambda_local = 1 / n.
   const double dT = 0.002, small = 1 + dT;
-  const auto near = fourier_exact(L, small, 1.0);
+  const auto near = zerog::testing::fourier_exact(L, small, 1.0);
   const double gradient = (near[1] - near[0]) / L, n_wall = near[2] / near[0];
   const double coefficient = (near[0] - small) / (gradient / n_wall);
   std::printf("jump coefficient %.6f against 4 sqrt(2 pi) / 3 = %.6f\n", coefficient, 4 * std::sqrt(2 * pi) / 3);

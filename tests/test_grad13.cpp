@@ -19,6 +19,7 @@
 #include "zerog/core/case.hpp"
 #include "zerog/core/coefficients.hpp"
 #include "zerog/continuum/kinetic_walls.hpp"
+#include "fourier_exact.hpp"
 #include "manufactured.hpp"
 
 namespace {
@@ -279,6 +280,34 @@ TEST(Grad13, JacobianMatchesFiniteDifferences) {
     }
     EXPECT_LT(flow_jacobian_error(p, g, q), 1e-7) << x << " " << y;
   }
+}
+
+TEST(Grad13, ElasticFourierFlowHasTheKineticJumpAndNoNormalStress) {
+  // Between walls at 1.6 and 0.6 (periodic sides, L = 20 lambda) the elastic 13-moment
+  // equations hold q constant, sigma = 0 and q = -kappa0 grad T exactly: the Navier-Stokes
+  // profile with the same jump condition. The gas temperatures at the walls converge at second
+  // order to the exact 1D solution, and sigma_xx stays zero.
+  const auto exact = zerog::testing::fourier_exact(20, 1.6, 0.6);
+  std::vector<double> errors;
+  for (int n : {16, 32, 64}) {
+    const Case c = parse_case("[physics]\nL_over_lambda = 20\nalpha = 1\nT_bottom = 1.6\nT_top = 0.6\n[walls]\nx = "
+                              "\"periodic\"\n[continuum]\nwalls = \"kinetic\"\nmodel = \"grad13\"\n",
+                              "t");
+    const auto p = FlowProblem::from_case(c);
+    const auto g = p.grid({4, n});
+    const auto flow = solve_flow(p, c, g);
+    auto wall = [&](int j0, int j1) {
+      const double a = std::pow(flow.q[g.index(3, 0, j0)], 1.5), b = std::pow(flow.q[g.index(3, 0, j1)], 1.5);
+      return std::pow(1.5 * a - 0.5 * b, 2.0 / 3.0);
+    };
+    errors.push_back(std::max(std::abs(wall(0, 1) - exact[0]), std::abs(wall(n - 1, n - 2) - exact[1])));
+    double sigma = 0;
+    for (int j = 0; j < n; ++j) sigma = std::max(sigma, std::abs(flow.q[g.index(4, 0, j)]));
+    EXPECT_LT(sigma, 1e-12);
+    std::printf("%d cells: wall-gas error %.3e, max |sigma_xx| %.1e\n", n, errors.back(), sigma);
+  }
+  EXPECT_LT(errors.back(), 1e-4);
+  EXPECT_GT(std::log2(errors[1] / errors[2]), 1.8);
 }
 
 // --- Manufactured solutions -------------------------------------------------------------

@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 
 #include "zerog/continuum/base_state.hpp"
+#include "zerog/continuum/flow.hpp"
 #include "zerog/continuum/threshold.hpp"
 #include "zerog/core/errors.hpp"
 #include "zerog/core/field_file.hpp"
@@ -22,8 +23,17 @@ namespace {
 
 bool same(double a, double b) { return std::abs(a - b) <= 1e-9 * (1 + std::abs(a)); }
 
-/// The base state of a case averaged onto the particle bins of `bins`, as T and n fields.
-FieldSet base_state_on_bins(const Case& c, const FieldGrid& bins) {
+/// The continuum state of a case averaged onto the particle bins of `bins`, as T and n
+/// fields: the hydrostatic base state, or the steady flow where the model, the walls or
+/// gravity make one.
+FieldSet continuum_on_bins(const Case& c, const FieldGrid& bins) {
+  const auto flow_problem = continuum::FlowProblem::from_case(c);
+  if (!flow_problem.hydrostatic()) {
+    const auto grid = flow_problem.grid(c.continuum.grid);
+    const auto flow = continuum::solve_flow(flow_problem, c, grid);
+    const auto on_bins = continuum::flow_on_bins(continuum::flow_fields(flow_problem, c, grid, flow.q), bins);
+    return {bins, {*on_bins.find("T"), *on_bins.find("n")}, {}, {}};
+  }
   const auto problem = continuum::BaseStateProblem::from_case(c);
   const auto s = continuum::solve_base_state(problem, c.continuum.grid[0], c.continuum.grid[1]);
   const FieldGrid grid{s.nx, s.ny, c.derived.L_sigma, c.derived.L_sigma, c.derived.lambda_sigma};
@@ -42,7 +52,8 @@ nlohmann::json compare_sweep(const SweepComparisonSettings& settings) {
   if (!sweep.contains("sweep_file"))
     throw InputError(fmt::format("{}: sweep.json names no sweep file (aggregated by an older zerog): run the same "
                                  "zerog sweep command again to re-aggregate it", sweep_json.string()));
-  const auto plan = load_sweep(sweep["sweep_file"].get<std::string>());
+  auto plan = load_sweep(sweep["sweep_file"].get<std::string>());
+  plan.overrides.insert(plan.overrides.end(), settings.overrides.begin(), settings.overrides.end());
   auto with_grid = [&](Case c) {
     if (settings.grid) c.continuum.grid = *settings.grid;
     return c;
@@ -70,7 +81,7 @@ nlohmann::json compare_sweep(const SweepComparisonSettings& settings) {
     }
     const FieldSet particles = read_field_file(settings.sweep / "points" / p.name / "fields.h5");
     try {
-      entry["fields"] = to_json(compare_fields(particles, base_state_on_bins(c, particles.grid)));
+      entry["fields"] = to_json(compare_fields(particles, continuum_on_bins(c, particles.grid)));
       entry["base_state"] = "solved";
     } catch (const RuntimeFailure& e) {
       entry["fields"] = nullptr;
@@ -107,11 +118,14 @@ nlohmann::json compare_sweep(const SweepComparisonSettings& settings) {
   return {{"command", "compare"}, {"kind", "sweep"}, {"zerog_version", version()},
           {"sweep", fs::absolute(settings.sweep).string()}, {"criterion", sweep["criterion"]},
           {"continuum_grid", with_grid(point_case(plan, plan.points.front())).continuum.grid},
+          {"model", point_case(plan, plan.points.front()).continuum.model},
+          {"walls", to_string(point_case(plan, plan.points.front()).continuum.walls)},
           {"points", points}, {"thresholds", thresholds}};
 }
 
 std::string sweep_report(const nlohmann::json& r) {
-  std::string text = "# Particles and granular Navier-Stokes over a sweep\n\n";
+  std::string text = fmt::format("# Particles and the continuum ({}, {} walls) over a sweep\n\n",
+                                 r.value("model", "navier-stokes"), r.value("walls", "fixed"));
   text += fmt::format("Sweep `{}`; continuum grid {} x {}. Particle onset criterion: {}.\n\n", r["sweep"].get<std::string>(),
                       r["continuum_grid"][0].get<int>(), r["continuum_grid"][1].get<int>(), r["criterion"].get<std::string>());
   std::map<double, std::vector<const nlohmann::json*>> boxes;
