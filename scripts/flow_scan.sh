@@ -6,6 +6,7 @@
 # (the particles' u_max and vorticity have a positive noise floor: see the alpha = alpha_w = 1
 # baseline).
 #   bash scripts/flow_scan.sh SWEEP_DIR CASE OUT [-- --set continuum.grid=[64,64] ...]
+# MODELS=navier-stokes leaves the 13-moment model out (its column then reads "not run").
 set -euo pipefail
 cd "$(dirname "$0")/.."
 sweep=$1 case=$2 out=$3
@@ -13,6 +14,7 @@ shift 3
 extra=()
 if [ $# -gt 0 ] && [ "$1" = "--" ]; then shift; extra=("$@"); fi
 zerog=${ZEROG:-build/apps/zerog}
+models=${MODELS:-navier-stokes grad13}
 mkdir -p "$out"
 /usr/bin/python3 - "$sweep" > "$out/points.txt" <<'PY'
 import json, sys
@@ -21,16 +23,16 @@ for p in s["points"]:
     print(p["name"], p["alpha"], p["alpha_w"])
 PY
 while read -r name alpha alpha_w; do
-  for model in navier-stokes grad13; do
+  for model in $models; do
     "$zerog" flow "$case" --set physics.alpha="$alpha" --set physics.alpha_w="$alpha_w" \
       --set continuum.model=$model --set continuum.walls=kinetic "${extra[@]}" --overwrite \
       --out "$out/$name/$model" > /dev/null 2> "$out/$name-$model.err" || true
   done
 done < "$out/points.txt"
-/usr/bin/python3 - "$sweep" "$out" <<'PY'
+/usr/bin/python3 - "$sweep" "$out" "$models" <<'PY'
 import json, os, sys
 import h5py, numpy as np
-sweep, out = sys.argv[1:]
+sweep, out, models = sys.argv[1], sys.argv[2], sys.argv[3].split()
 s = json.load(open(f"{sweep}/sweep.json"))
 def continuum(name, model):
     folder = f"{out}/{name}/{model}"
@@ -42,15 +44,22 @@ def continuum(name, model):
     bins = summary["bins"]
     ll = [c["sign"] for c in bins["cells"] if c["x"] < summary["parameters"]["physics"]["L_over_lambda"] / 2
           and c["y"] < summary["parameters"]["physics"]["L_over_lambda"] / 2]
-    return bins["u_max"], vorticity, bins["n_cells"], ll
+    return bins["u_max"], vorticity, bins["n_cells"], "".join("+" if sign > 0 else "-" for sign in ll)
 print("| alpha | alpha_w | particles u_max | particles mean abs(vorticity) (1/tau) | cells | "
-      "NS u_max | NS vorticity | NS cells | Grad13 u_max | Grad13 vorticity | Grad13 cells |")
+      "NS u_max | NS vorticity | NS cells (signs in the lower-left quadrant, + ccw) | Grad13 u_max | Grad13 vorticity | Grad13 cells (signs in the lower-left quadrant, + ccw) |")
 print("|---|---|---|---|---|---|---|---|---|---|---|")
 for p in sorted(s["points"], key=lambda p: (p["alpha"], -p["alpha_w"])):
-    row = f"| {p['alpha']:g} | {p['alpha_w']:g} | {p['u_max']:.4f} ± {p['u_max_err']:.4f} | " \
-          f"{p['mean_abs_vorticity']:.3g} ± {p['mean_abs_vorticity_err']:.2g} | {p['n_cells']} |"
+    if p.get("failure"):
+        row = f"| {p['alpha']:g} | {p['alpha_w']:g} | failed: {p['failure'].split(':')[0]} | | |"
+    else:
+        run = json.load(open(f"{sweep}/points/{p['name']}/summary.json"))
+        row = f"| {p['alpha']:g} | {p['alpha_w']:g} | {p['u_max']:.4f} ± {p['u_max_err']:.4f} | " \
+              f"{run['mean_abs_vorticity']:.3g} ± {run['mean_abs_vorticity_err']:.2g} | {p['n_cells']} |"
     for model in ("navier-stokes", "grad13"):
         c = continuum(p["name"], model)
-        row += " failed | | |" if c is None else f" {c[0]:.4f} | {c[1]:.3g} | {c[2]} |"
+        if model not in models:
+            row += " not run | | |"
+        else:
+            row += " failed | | |" if c is None else f" {c[0]:.4f} | {c[1]:.3g} | {c[2]} ({c[3]}) |"
     print(row)
 PY

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <ostream>
+#include <string>
 
 namespace zerog::testing {
 
@@ -75,5 +77,16 @@ struct Exact {
   double kx() const { return (periodic_x ? 2.0 : 1.0) * pi / L; }
   double ky() const { return (periodic_y ? 2.0 : 1.0) * pi / L; }
 };
+
+/// One wall set of the manufactured-solution tests: walls.x and walls.y of the case.
+struct ManufacturedCase {
+  std::string name, walls_x, walls_y;
+};
+inline void PrintTo(const ManufacturedCase& c, std::ostream* out) { *out << c.name; }
+/// Thermal walls with each kind of side, and thermal sidewalls.
+inline const ManufacturedCase kManufacturedWalls[] = {{"thermal_and_inelastic", "inelastic", "thermal"},
+                                                      {"thermal_and_elastic", "elastic", "thermal"},
+                                                      {"thermal_and_periodic", "periodic", "thermal"},
+                                                      {"thermal_sidewalls", "thermal", "inelastic"}};
 
 }  // namespace zerog::testing

@@ -26,6 +26,7 @@
 namespace {
 using namespace zerog;
 using namespace zerog::continuum;
+using zerog::testing::ManufacturedCase;
 using zerog::testing::Exact;
 using zerog::testing::Jet;
 using zerog::testing::constant;
@@ -172,11 +173,6 @@ struct Continuum {
   }
 };
 
-struct ManufacturedCase {
-  std::string name, walls_x, walls_y;
-};
-void PrintTo(const ManufacturedCase& c, std::ostream* out) { *out << c.name; }
-
 class KineticManufactured : public ::testing::TestWithParam<ManufacturedCase> {};
 
 TEST_P(KineticManufactured, SecondOrderForEveryWallType) {
@@ -238,10 +234,7 @@ TEST_P(KineticManufactured, SecondOrderForEveryWallType) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Walls, KineticManufactured,
-                         ::testing::Values(ManufacturedCase{"thermal_and_inelastic", "inelastic", "thermal"},
-                                           ManufacturedCase{"thermal_and_elastic", "elastic", "thermal"},
-                                           ManufacturedCase{"thermal_and_periodic", "periodic", "thermal"},
-                                           ManufacturedCase{"thermal_sidewalls", "thermal", "inelastic"}),
+                         ::testing::ValuesIn(zerog::testing::kManufacturedWalls),
                          [](const auto& info) { return info.param.name; });
 
 // --- The other checks --------------------------------------------------------------------

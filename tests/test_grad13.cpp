@@ -311,6 +311,7 @@ TEST(Grad13, ElasticFourierFlowHasTheKineticJumpAndNoNormalStress) {
 }
 
 // --- Manufactured solutions -------------------------------------------------------------
+using zerog::testing::ManufacturedCase;
 using zerog::testing::Exact;
 using zerog::testing::Jet;
 using zerog::testing::constant;
@@ -422,11 +423,6 @@ struct Continuum13 {
   }
 };
 
-struct ManufacturedCase {
-  std::string name, walls_x, walls_y;
-};
-void PrintTo(const ManufacturedCase& c, std::ostream* out) { *out << c.name; }
-
 class Grad13Manufactured : public ::testing::TestWithParam<ManufacturedCase> {};
 
 TEST_P(Grad13Manufactured, SecondOrderForEveryWallType) {
@@ -505,10 +501,7 @@ TEST_P(Grad13Manufactured, SecondOrderForEveryWallType) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Walls, Grad13Manufactured,
-                         ::testing::Values(ManufacturedCase{"thermal_and_inelastic", "inelastic", "thermal"},
-                                           ManufacturedCase{"thermal_and_elastic", "elastic", "thermal"},
-                                           ManufacturedCase{"thermal_and_periodic", "periodic", "thermal"},
-                                           ManufacturedCase{"thermal_sidewalls", "thermal", "inelastic"}),
+                         ::testing::ValuesIn(zerog::testing::kManufacturedWalls),
                          [](const auto& info) { return info.param.name; });
 
 }  // namespace

@@ -1,7 +1,9 @@
 // Long validation (CTest label `validation`, opt-in): the temperature jump of the kinetic wall
-// conditions against the particle engine, in the elastic Fourier flow.
+// conditions, with Navier-Stokes and with the 13-moment model, and the normal-stress difference
+// of the 13-moment model, against the particle engine in the elastic Fourier flow.
 #include <cmath>
 #include <cstdio>
+#include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -38,7 +40,7 @@ WallValues extrapolate(const std::vector<double>& y, const std::vector<double>& 
   return {at(0), at(L), error(0), error(L)};
 }
 
-TEST(FourierFlow, KineticWallJumpAgainstTheParticles) {
+TEST(FourierFlow, KineticWallJumpAndNormalStressAgainstTheParticles) {
   // Elastic disks between thermal walls at 1.6 and 0.6, periodic sides, L = 20 lambda at
   // packing fraction 2e-3 (the conductivity validation's case). The jump is the difference
   // between the wall temperature and the bulk profile extrapolated to the wall. Tolerance:
@@ -66,23 +68,51 @@ TEST(FourierFlow, KineticWallJumpAgainstTheParticles) {
   const auto& T = *fields.find("T");
   const auto particle = extrapolate(grid.centres(1, lambda), T.value, T.error, c.derived.L_over_lambda);
 
-  const auto problem = continuum::FlowProblem::from_case(c);
-  const continuum::FlowGrid g{4, 128};
-  const auto flow = continuum::solve_flow(problem, c, g);
-  std::vector<double> y, Tc;
-  for (int j = 0; j < g.ny; ++j) y.push_back((j + 0.5) * problem.Ly / g.ny), Tc.push_back(flow.q[g.index(3, 0, j)]);
-  const auto continuum = extrapolate(y, Tc, {}, problem.Ly);
-  const double jumps[2][2] = {{particle.bottom - 1.6, particle.top - 0.6},
-                              {continuum.bottom - 1.6, continuum.top - 0.6}};
-  std::printf(
-      "jump at the hot wall: particles %.4f +- %.4f, kinetic Navier-Stokes %.4f; at the cold wall: %.4f +- %.4f "
-      "against %.4f\n",
-      jumps[0][0], particle.bottom_err, jumps[1][0], jumps[0][1], particle.top_err, jumps[1][1]);
-  RecordProperty("hot_wall_jump_ratio", std::to_string(jumps[1][0] / jumps[0][0]));
-  RecordProperty("cold_wall_jump_ratio", std::to_string(jumps[1][1] / jumps[0][1]));
-  for (int w = 0; w < 2; ++w) {
-    EXPECT_LT(w == 0 ? particle.bottom_err : particle.top_err, 0.05 * std::abs(jumps[0][w]));
-    EXPECT_NEAR(jumps[1][w], jumps[0][w], 0.2 * std::abs(jumps[0][w])) << (w == 0 ? "hot wall" : "cold wall");
+  // The particles' normal-stress difference (P_yy - P_xx)/p over the middle half, with its error.
+  const auto &Pxx = *fields.find("P_xx"), &Pyy = *fields.find("P_yy");
+  double difference = 0, variance = 0;
+  int bulk = 0;
+  for (int j = 10; j < 30; ++j) {
+    const double p = 0.5 * (Pxx.value[j] + Pyy.value[j]);
+    difference += (Pyy.value[j] - Pxx.value[j]) / p;
+    variance += (Pyy.error[j] * Pyy.error[j] + Pxx.error[j] * Pxx.error[j]) / (p * p);
+    ++bulk;
+  }
+  difference /= bulk;
+  const double difference_err = std::sqrt(variance) / bulk;
+
+  for (const char* model : {"navier-stokes", "grad13"}) {
+    auto cm = c;
+    cm.continuum.model = model;
+    const auto problem = continuum::FlowProblem::from_case(cm);
+    const auto g = problem.grid({4, 128});
+    const auto flow = continuum::solve_flow(problem, cm, g);
+    std::vector<double> y, Tc;
+    for (int j = 0; j < g.ny; ++j) y.push_back((j + 0.5) * problem.Ly / g.ny), Tc.push_back(flow.q[g.index(3, 0, j)]);
+    const auto continuum = extrapolate(y, Tc, {}, problem.Ly);
+    const double jumps[2][2] = {{particle.bottom - 1.6, particle.top - 0.6},
+                                {continuum.bottom - 1.6, continuum.top - 0.6}};
+    std::printf("%s: jump at the hot wall: particles %.4f +- %.4f, continuum %.4f; at the cold wall: %.4f +- %.4f "
+                "against %.4f\n",
+                model, jumps[0][0], particle.bottom_err, jumps[1][0], jumps[0][1], particle.top_err, jumps[1][1]);
+    RecordProperty(std::string(model) + "_hot_wall_jump_ratio", std::to_string(jumps[1][0] / jumps[0][0]));
+    RecordProperty(std::string(model) + "_cold_wall_jump_ratio", std::to_string(jumps[1][1] / jumps[0][1]));
+    for (int w = 0; w < 2; ++w) {
+      EXPECT_LT(w == 0 ? particle.bottom_err : particle.top_err, 0.05 * std::abs(jumps[0][w]));
+      EXPECT_NEAR(jumps[1][w], jumps[0][w], 0.2 * std::abs(jumps[0][w])) << model << (w == 0 ? " hot wall" : " cold wall");
+    }
+    if (cm.continuum.model != "grad13") continue;
+    // Grad's equations hold sigma = 0 in this flow. What they leave out is of Burnett order,
+    // (lambda d ln T / dy)^2 p: about 0.003 here (T from 1.45 to 0.7 over 20 lambda); tolerance
+    // three times that beside three of the particles' standard errors.
+    double model_difference = 0;
+    for (int j = 32; j < 96; ++j) model_difference += -2 * flow.q[g.index(4, 0, j)] / (flow.q[g.index(0, 0, j)] *
+                                                                                         flow.q[g.index(3, 0, j)]);
+    model_difference /= 64;
+    std::printf("(P_yy - P_xx)/p in the bulk: particles %+.4f +- %.4f, 13-moment model %+.2e\n", difference,
+                difference_err, model_difference);
+    RecordProperty("normal_stress_difference_particles", std::to_string(difference));
+    EXPECT_NEAR(model_difference, difference, 0.01 + 3 * difference_err);
   }
 }
 

@@ -184,6 +184,18 @@ FlowSolution solve_flow(const FlowProblem& p, const Case& c, const FlowGrid& g, 
                     c.source, to_string(p.walls[0]), to_string(p.walls[1])));
   const auto begin = std::chrono::steady_clock::now();
   FlowSolution solution;
+  // The last continuation of either path, from no gravity to the case's.
+  auto continue_in_gravity = [&](SteadySolver& solver, std::vector<double>& q) {
+    if (p.gravity != 0.0)
+      continue_to_one(
+          solver, q, solution, [&](FlowProblem& r, double s) { r.gravity = s * p.gravity; }, "gravity");
+  };
+  auto finish = [&](const SteadySolver& solver, std::vector<double>& q) {
+    solution.residual = solver.residual_norm(q);
+    solution.q = std::move(q);
+    solution.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+    return std::move(solution);
+  };
   if (p.model == FlowModel::grad13 && !start) {
     // From the steady Navier-Stokes flow with the same walls: its stress and heat flux are
     // the 13-moment unknowns to first order in the Knudsen number. Where Newton fails from
@@ -210,14 +222,9 @@ FlowSolution solve_flow(const FlowProblem& p, const Case& c, const FlowGrid& g, 
       continue_to_one(
           solver, q, solution, [&](FlowProblem& r, double s) { r.alpha_w = std::sqrt(1 - s * loss); },
           "the sidewall loss (1 - alpha_w^2)");
-      if (p.gravity != 0.0)
-        continue_to_one(
-            solver, q, solution, [&](FlowProblem& r, double s) { r.gravity = s * p.gravity; }, "gravity");
+      continue_in_gravity(solver, q);
     }
-    solution.residual = solver.residual_norm(q);
-    solution.q = std::move(q);
-    solution.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
-    return solution;
+    return finish(solver, q);
   }
   std::vector<double> q = start ? *start : flow_base_state(p, c, g);
   SteadySolver solver(p, g, q);
@@ -233,14 +240,9 @@ FlowSolution solve_flow(const FlowProblem& p, const Case& c, const FlowGrid& g, 
       continue_to_one(
           solver, q, solution, [&](FlowProblem& r, double s) { r.kinetic_strength = s * p.kinetic_strength; },
           "the kinetic strength of the walls");
-    if (p.gravity != 0.0)
-      continue_to_one(
-          solver, q, solution, [&](FlowProblem& r, double s) { r.gravity = s * p.gravity; }, "gravity");
+    continue_in_gravity(solver, q);
   }
-  solution.residual = solver.residual_norm(q);
-  solution.q = std::move(q);
-  solution.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
-  return solution;
+  return finish(solver, q);
 }
 
 std::vector<double> steady_state(const FlowProblem& p, const Case& c, const FlowGrid& g) {
