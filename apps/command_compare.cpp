@@ -23,8 +23,8 @@ Action add_compare(CLI::App& app) {
       "compare",
       "zerog compare RUN_DIR BASE_DIR: particle fields (RUN_DIR/fields.h5) against a continuum base state or steady\n"
       "flow on the same bins (BASE_DIR/basestate_bins.h5 or flow_bins.h5): relative differences of T and n in the\n"
-      "bulk and along each wall; for a flow also u_x, u_y and (P_yy - P_xx)/p by region, cells, flow centres, sense of\n"
-      "rotation and u_max side by side. Writes DIR/comparison.json, summary.json, report.md and\n"
+      "bulk and along each wall; for a flow also u_x, u_y and (P_yy - P_xx)/p by region, cells, flow centres,\n"
+      "sense of rotation and u_max side by side. Writes DIR/comparison.json, summary.json, report.md and\n"
       "plots/basestate_vs_particles.png (flow_vs_particles.png).\n"
       "zerog compare SWEEP_DIR: every point of a finished sweep against its base state, and the particle onset\n"
       "thresholds beside the Navier-Stokes ones (computed, or read from --continuum THRESHOLD_DIR). Writes\n"
@@ -51,7 +51,8 @@ Action add_compare(CLI::App& app) {
   return [=] {
     namespace fs = std::filesystem;
     if (!o->base.empty() && !o->set.empty())
-      throw InputError("--set applies to zerog compare SWEEP_DIR; a single comparison takes the continuum folder as it is");
+      throw InputError(
+          "--set applies to zerog compare SWEEP_DIR; a single comparison takes the continuum folder as it is");
     if (o->base.empty()) {
       if (!fs::exists(fs::path(o->run) / "sweep.json"))
         throw InputError(fmt::format("{}: neither a sweep folder (sweep.json) nor, without BASE_DIR, comparable", o->run));
@@ -111,8 +112,11 @@ Action add_compare(CLI::App& app) {
     write_json_atomically(out / "comparison.json", {{"particles", fs::absolute(o->run).string()},
                                                     {"continuum", fs::absolute(o->base).string()}});
     write_text_atomically(out / "report.md", coupling::markdown_report(comparisons, context, flow, structure));
-    nlohmann::json summary{{"command", "compare"}, {"kind", is_flow ? "flow" : "basestate"}, {"zerog_version", version()},
-                           {"context", context}, {"comparison", coupling::to_json(comparisons)}};
+    nlohmann::json summary{{"command", "compare"},
+                           {"kind", is_flow ? "flow" : "basestate"},
+                           {"zerog_version", version()},
+                           {"context", context},
+                           {"comparison", coupling::to_json(comparisons)}};
     if (is_flow) summary.update({{"flow", flow}, {"structure", structure}});
     write_json_atomically(out / "summary.json", summary);
     if (run_plot_script({o->out}) != 0) throw RuntimeFailure("the comparison figure could not be drawn");

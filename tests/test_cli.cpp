@@ -446,8 +446,8 @@ TEST(Flow, WritesFieldsAndSummaryPlotsAndComparesWithParticles) {
   auto r = run("flow " + file.string() + " --out " + (base / "flow").string());
   ASSERT_EQ(r.status, 0) << r.output;
   const auto s = read_summary(base / "flow");
-  for (const char* key : {"model", "walls", "u_max", "n_cells", "cells", "n_flow_centers", "flow_centers", "T_min", "T_max",
-                          "T_center", "P_tilde", "normal_stress_difference_bulk", "newton_iterations",
+  for (const char* key : {"model", "walls", "u_max", "n_cells", "cells", "n_flow_centers", "flow_centers", "T_min",
+                          "T_max", "T_center", "P_tilde", "normal_stress_difference_bulk", "newton_iterations",
                           "continuation_steps", "residual", "wall_seconds", "grid", "bins"})
     EXPECT_TRUE(s.contains(key)) << key;
   EXPECT_EQ(s["walls"], "kinetic");
@@ -476,7 +476,8 @@ TEST(Flow, BadInputExitsTwo) {
   for (const char* command : {"flow ", "basestate "}) {
     auto r = run(command + file + " --set continuum.grid=[1,1]" + out);
     EXPECT_EQ(r.status, 2) << r.output;
-    EXPECT_NE(r.output.find("continuum.grid = [1, 1]: accepted [nx, ny], two integers from 4"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("continuum.grid = [1, 1]: accepted [nx, ny], two integers from 4"), std::string::npos)
+        << r.output;
   }
   auto r = run("flow " + file + " --set continuum.walls=slippery" + out);
   EXPECT_EQ(r.status, 2) << r.output;

@@ -290,9 +290,10 @@ TEST(Grad13, ElasticFourierFlowHasTheKineticJumpAndNoNormalStress) {
   const auto exact = zerog::testing::fourier_exact(20, 1.6, 0.6);
   std::vector<double> errors;
   for (int n : {16, 32, 64}) {
-    const Case c = parse_case("[physics]\nL_over_lambda = 20\nalpha = 1\nT_bottom = 1.6\nT_top = 0.6\n[walls]\nx = "
-                              "\"periodic\"\n[continuum]\nwalls = \"kinetic\"\nmodel = \"grad13\"\n",
-                              "t");
+    const Case c = parse_case(
+        "[physics]\nL_over_lambda = 20\nalpha = 1\nT_bottom = 1.6\nT_top = 0.6\n[walls]\nx = "
+        "\"periodic\"\n[continuum]\nwalls = \"kinetic\"\nmodel = \"grad13\"\n",
+        "t");
     const auto p = FlowProblem::from_case(c);
     const auto g = p.grid({4, n});
     const auto flow = solve_flow(p, c, g);
@@ -418,7 +419,8 @@ struct Continuum13 {
       return -sigma_tn - kinetic::thermal_wall_shear(pt.T.v, pt.p.v, u_t, q_t, p.k.a2);
     }
     if (condition == 1) return -pt.sxy.v;
-    if (kind == WallKind::inelastic) return q_in + kinetic::inelastic_wall_loss(pt.T.v, pt.p.v, sigma_nn, p.alpha_w, p.k.a2);
+    if (kind == WallKind::inelastic)
+      return q_in + kinetic::inelastic_wall_loss(pt.T.v, pt.p.v, sigma_nn, p.alpha_w, p.k.a2);
     return q_in;
   }
 };
@@ -427,9 +429,10 @@ class Grad13Manufactured : public ::testing::TestWithParam<ManufacturedCase> {};
 
 TEST_P(Grad13Manufactured, SecondOrderForEveryWallType) {
   const auto& mc = GetParam();
-  const Case c = parse_case("[physics]\nL_over_lambda = 4\nalpha = 0.9\nalpha_w = 0.6\n[walls]\nx = \"" + mc.walls_x +
-                                "\"\ny = \"" + mc.walls_y + "\"\n[continuum]\nwalls = \"kinetic\"\nmodel = \"grad13\"\n",
-                            "t");
+  const Case c =
+      parse_case("[physics]\nL_over_lambda = 4\nalpha = 0.9\nalpha_w = 0.6\n[walls]\nx = \"" + mc.walls_x +
+                     "\"\ny = \"" + mc.walls_y + "\"\n[continuum]\nwalls = \"kinetic\"\nmodel = \"grad13\"\n",
+                 "t");
   FlowProblem base = FlowProblem::from_case(c);
   base.cooling_frame = 0;  // a periodic box is steady here by the forcing
   base.wall_temperature = {1.0, 0.9, 1.0, 0.9};
@@ -459,7 +462,9 @@ TEST_P(Grad13Manufactured, SecondOrderForEveryWallType) {
         if (!x_wall) p.forcing[g.index(6, i, j)] = -op.heat_x(xf, yc);
         if (!y_wall) p.forcing[g.index(7, i, j)] = -op.heat_y(xc, yf);
         const auto centre = op.at(xc, yc);
-        start[g.index(0, i, j)] = centre.n.v, start[g.index(3, i, j)] = centre.T.v, start[g.index(4, i, j)] = centre.sxx.v;
+        start[g.index(0, i, j)] = centre.n.v;
+        start[g.index(3, i, j)] = centre.T.v;
+        start[g.index(4, i, j)] = centre.sxx.v;
         start[g.index(1, i, j)] = x_wall ? 0.0 : exact.u(xf, yc).v;
         start[g.index(2, i, j)] = y_wall ? 0.0 : exact.v(xc, yf).v;
         start[g.index(5, i, j)] = op.sxy(xf, yf).v;

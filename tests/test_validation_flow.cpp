@@ -99,16 +99,19 @@ TEST(FourierFlow, KineticWallJumpAndNormalStressAgainstTheParticles) {
     RecordProperty(std::string(model) + "_cold_wall_jump_ratio", std::to_string(jumps[1][1] / jumps[0][1]));
     for (int w = 0; w < 2; ++w) {
       EXPECT_LT(w == 0 ? particle.bottom_err : particle.top_err, 0.05 * std::abs(jumps[0][w]));
-      EXPECT_NEAR(jumps[1][w], jumps[0][w], 0.2 * std::abs(jumps[0][w])) << model << (w == 0 ? " hot wall" : " cold wall");
+      EXPECT_NEAR(jumps[1][w], jumps[0][w], 0.2 * std::abs(jumps[0][w]))
+          << model << (w == 0 ? " hot wall" : " cold wall");
     }
     if (cm.continuum.model != "grad13") continue;
     // Grad's equations hold sigma = 0 in this flow. What they leave out is of Burnett order,
-    // (lambda d ln T / dy)^2 p: about 0.003 here (T from 1.45 to 0.7 over 20 lambda); tolerance
-    // three times that beside three of the particles' standard errors.
+    // c (lambda d ln T / dy)^2 p with (lambda d ln T / dy)^2 = 1.3e-3 here (T from 1.45 to 0.7 over
+    // 20 lambda) and c of order one to a few: tolerance 0.01 beside three of the particles'
+    // standard errors. (P_yy - P_xx)/p = -2 sigma_xx / (n T) over the middle half.
     double model_difference = 0;
-    for (int j = 32; j < 96; ++j) model_difference += -2 * flow.q[g.index(4, 0, j)] / (flow.q[g.index(0, 0, j)] *
-                                                                                         flow.q[g.index(3, 0, j)]);
-    model_difference /= 64;
+    for (int j = 32; j < 96; ++j) {
+      const auto at = [&](int field) { return flow.q[g.index(field, 0, j)]; };
+      model_difference += -2 * at(4) / (at(0) * at(3)) / 64;
+    }
     std::printf("(P_yy - P_xx)/p in the bulk: particles %+.4f +- %.4f, 13-moment model %+.2e\n", difference,
                 difference_err, model_difference);
     RecordProperty("normal_stress_difference_particles", std::to_string(difference));

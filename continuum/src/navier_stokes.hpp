@@ -26,7 +26,9 @@ class NavierStokes : public Staggered<NavierStokes<S, Read>, S, Read> {
  public:
   using Base::n, Base::T, Base::pressure;
   NavierStokes(const FlowProblem& p, const FlowGrid& g, Read read)
-      : Base(p, g, read), kinetic_(p.wall_model == ContinuumWalls::kinetic), strength_(kinetic_ ? p.kinetic_strength : 0.0) {}
+      : Base(p, g, read),
+        kinetic_(p.wall_model == ContinuumWalls::kinetic),
+        strength_(kinetic_ ? p.kinetic_strength : 0.0) {}
 
   S row(std::size_t r) const {
     const auto [field, at] = this->locate(r);

@@ -97,7 +97,8 @@ std::array<std::vector<double>, 4> centred_fields(const FlowGrid& g, const std::
 /// s sum n' = 0); for a velocity in a fully periodic box, likewise apart from the frame modes.
 double field_content(const FlowGrid& g, const std::vector<double>& q, int field) {
   double sum = 0;
-  for (std::size_t c = static_cast<std::size_t>(field); c < q.size(); c += static_cast<std::size_t>(g.fields)) sum += q[c];
+  for (std::size_t c = static_cast<std::size_t>(field); c < q.size(); c += static_cast<std::size_t>(g.fields))
+    sum += q[c];
   const double norm = std::sqrt(dot(q, q) * static_cast<double>(g.nx) * g.ny);
   return norm > 0 ? std::abs(sum) / norm : 0.0;
 }

@@ -219,7 +219,8 @@ std::vector<FlowCentre> find_flow_centres(const FieldGrid& g, const std::vector<
 nlohmann::json cells_json(const std::vector<ConvectionCell>& cells, double length_sigma) {
   nlohmann::json out = nlohmann::json::array();
   for (const auto& c : cells)
-    out.push_back({{"x", c.x / length_sigma}, {"y", c.y / length_sigma}, {"sign", c.sign}, {"significance", c.significance}});
+    out.push_back(
+        {{"x", c.x / length_sigma}, {"y", c.y / length_sigma}, {"sign", c.sign}, {"significance", c.significance}});
   return out;
 }
 
