@@ -89,7 +89,7 @@ nlohmann::json compare_sweep(const SweepComparisonSettings& settings) {
     }
     points.push_back(entry);
   }
-  say(fmt::format("{} points compared with their base states", points.size()));
+  say(fmt::format("{} points compared with their continuum states", points.size()));
 
   // (b) Thresholds, per box and alpha: the particles' from the sweep, the continuum's found.
   nlohmann::json previous = nlohmann::json::array();
@@ -130,7 +130,7 @@ std::string sweep_report(const nlohmann::json& r) {
                       r["continuum_grid"][0].get<int>(), r["continuum_grid"][1].get<int>(), r["criterion"].get<std::string>());
   std::map<double, std::vector<const nlohmann::json*>> boxes;
   for (const auto& p : r["points"]) boxes[p["L_over_lambda"].get<double>()].push_back(&p);
-  text += "## Fields: particles against the base state on the same bins\n\n";
+  text += "## Fields: particles against the continuum state (base state or steady flow) on the same bins\n\n";
   text += "Relative difference (particle - continuum) / continuum of T and n, mean over the bulk (bins more than a "
           "mean free path from every wall) and over the bins along the bottom (thermal) and left (inelastic) wall, "
           "with the standard error from the particle error bars.\n\n";
@@ -161,7 +161,7 @@ std::string sweep_report(const nlohmann::json& r) {
       agree += std::abs(bulk["relative_difference"].get<double>()) <= 3 * bulk["error"].get<double>();
       worst = std::max(worst, std::abs(bulk["relative_difference"].get<double>()));
     }
-    text += fmt::format("\nBulk temperature within 3 standard errors of the base state at {} of {} points; largest "
+    text += fmt::format("\nBulk temperature within 3 standard errors of the continuum at {} of {} points; largest "
                         "bulk difference {:.1f} %.\n\n", agree, total, 100 * worst);
   }
   text += "## Onset thresholds\n\n| L / lambda | alpha | particles: alpha_w_th [interval] | continuum |\n|---|---|---|---|\n";
