@@ -1,6 +1,6 @@
 add_executable(zerog main.cpp command_check.cpp command_coefficients.cpp command_plot.cpp
                      command_simulate.cpp
-                     command_compare.cpp command_sweep.cpp)
+                     command_compare.cpp command_onset.cpp command_sweep.cpp)
 target_link_libraries(zerog PRIVATE zerog_core zerog_particles zerog_coupling CLI11::CLI11 fmt::fmt MPI::MPI_CXX)
 target_compile_definitions(zerog PRIVATE ZEROG_SCRIPTS_DIR="${PROJECT_SOURCE_DIR}/scripts")
 if(ZEROG_WITH_CONTINUUM)

@@ -1,7 +1,6 @@
 #include <filesystem>
 
 #include <fmt/format.h>
-#include <mpi.h>
 
 #include "commands.hpp"
 #include "zerog/core/output.hpp"
@@ -25,20 +24,11 @@ Action add_sweep(CLI::App& app) {
   command->add_flag("--quiet", o->quiet, "No progress lines");
   return [=] {
     const auto plan = coupling::load_sweep(o->file);
-    int initialised = 0;
-    MPI_Initialized(&initialised);
-    if (!initialised) MPI_Init(nullptr, nullptr);
-    struct Finalize {
-      ~Finalize() { MPI_Finalize(); }
-    } finalize;
-    int rank = 0, ranks = 1;
-    MPI_Comm_rank(MPI_COMM_WORLD, &rank);
-    MPI_Comm_size(MPI_COMM_WORLD, &ranks);
+    const MpiWorld world;
     std::error_code ec;
     std::filesystem::create_directories(std::filesystem::path(o->out) / "points", ec);
-    coupling::run_sweep_points(plan, o->out, rank, ranks, !o->quiet);
-    MPI_Barrier(MPI_COMM_WORLD);
-    if (rank == 0) {
+    world.run_everywhere([&] { coupling::run_sweep_points(plan, o->out, world.rank, world.ranks, !o->quiet); });
+    if (world.rank == 0) {
       const auto aggregate = coupling::aggregate_sweep(plan, o->out);
       write_json_atomically(std::filesystem::path(o->out) / "sweep.json", aggregate);
       coupling::write_sweep_table(std::filesystem::path(o->out) / "sweep.h5", aggregate);

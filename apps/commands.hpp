@@ -24,6 +24,7 @@ Action add_flow(CLI::App& app);
 
 Action add_compare(CLI::App& app);
 Action add_sweep(CLI::App& app);
+Action add_onset(CLI::App& app);
 
 /// Runs scripts/zerog_plot.py with these arguments; returns its exit status.
 int run_plot_script(const std::vector<std::string>& arguments);
@@ -45,6 +46,19 @@ struct OutputOptions {
   bool overwrite = false;
 };
 void add_output_options(CLI::App& command, OutputOptions& options);
+
+/// MPI for the particle commands that spread work over ranks (initialised unless PETSc has
+/// done it; finalised at the end).
+struct MpiWorld {
+  MpiWorld();
+  ~MpiWorld();
+  MpiWorld(const MpiWorld&) = delete;
+  MpiWorld& operator=(const MpiWorld&) = delete;
+  int rank = 0, ranks = 1;
+  /// Runs `work` on every rank, then agrees on the outcome: a rank's own exception is
+  /// rethrown there, and the others fail too (naming the rank) instead of waiting for it.
+  void run_everywhere(const std::function<void()>& work) const;
+};
 
 /// This process's MPI rank; rank 0 also prepares the folder (refusing a finished run).
 int prepare_output_on_rank0(const OutputOptions& options);

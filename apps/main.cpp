@@ -38,6 +38,33 @@ void add_output_options(CLI::App& command, OutputOptions& options) {
   command.add_flag("--overwrite", options.overwrite, "Reuse an --out folder that holds a finished run");
 }
 
+MpiWorld::MpiWorld() {
+  int initialised = 0;
+  MPI_Initialized(&initialised);
+  if (!initialised) MPI_Init(nullptr, nullptr);
+  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+  MPI_Comm_size(MPI_COMM_WORLD, &ranks);
+}
+
+MpiWorld::~MpiWorld() {
+  int finalised = 0;
+  MPI_Finalized(&finalised);
+  if (!finalised) MPI_Finalize();
+}
+
+void MpiWorld::run_everywhere(const std::function<void()>& work) const {
+  std::exception_ptr failure;
+  try {
+    work();
+  } catch (...) {
+    failure = std::current_exception();
+  }
+  int failed = failure ? rank + 1 : 0, first_failed = 0;
+  MPI_Allreduce(&failed, &first_failed, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
+  if (failure) std::rethrow_exception(failure);
+  if (first_failed != 0) throw RuntimeFailure(fmt::format("rank {} failed (its message is above)", first_failed - 1));
+}
+
 int prepare_output_on_rank0(const OutputOptions& options) {
   int rank = 0;
   MPI_Comm_rank(MPI_COMM_WORLD, &rank);
@@ -59,7 +86,8 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", version_text);
   app.require_subcommand(1);
   std::vector<app::Action> actions{app::add_check(app), app::add_coefficients(app), app::add_simulate(app),
-                                   app::add_plot(app), app::add_compare(app), app::add_sweep(app)};
+                                   app::add_plot(app), app::add_compare(app), app::add_sweep(app),
+                                   app::add_onset(app)};
 #ifdef ZEROG_WITH_CONTINUUM
   actions.push_back(app::add_basestate(app));
   actions.push_back(app::add_stability(app));

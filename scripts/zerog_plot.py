@@ -11,7 +11,11 @@ With a particle run folder as a second argument (zerog plot DIR --particles RUN)
   basestate_vs_particles.png: T and n profiles of both, particles with error bars.
   comparison.json    ->  basestate_vs_particles.png for the folders it names (zerog compare)
   sweep.json         ->  map_L<L>.png per box: the vorticity indicator over (alpha, alpha_w),
-                         convective points, and the particle threshold alpha_w_th(alpha)
+                         convective points, and the particle threshold alpha_w_th(alpha);
+                         amplitude_<pattern>_L<L>.png: the pattern amplitude over (alpha,
+                         alpha_w), with alpha_w_th only where the fits support a bifurcation
+  onset.json         ->  amplitude_curve.png: A(alpha_w) of each pattern with error bars and
+                         both fitted forms (zerog onset)
   summary.json of `zerog compare SWEEP_DIR` -> the same maps with the Navier-Stokes threshold
                          line (or its absence), and fields_vs_knudsen.png
   stability.h5       ->  spectrum.png (eigenvalues by symmetry sector), modes.png (leading
@@ -223,6 +227,17 @@ def plot_flow_overlay(folder, run, target):
     save(fig, target, "flow_vs_particles.png")
 
 
+def axis_edges(values):
+    """Cell edges around sorted centre values (for pcolormesh)."""
+    import numpy as np
+
+    v = np.asarray(values, dtype=float)
+    if len(v) == 1:
+        return np.array([v[0] - 0.05, v[0] + 0.05])
+    mid = 0.5 * (v[1:] + v[:-1])
+    return np.concatenate([[v[0] - (mid[0] - v[0])], mid, [v[-1] + (v[-1] - mid[-1])]])
+
+
 def plot_sweep(folder, sweep, continuum=None):
     """Indicator maps per box; `continuum`: {(L, alpha): threshold entry} of `zerog threshold`."""
     import numpy as np
@@ -239,14 +254,8 @@ def plot_sweep(folder, sweep, continuum=None):
             value = p["indicator"] if np.isnan(grid[j, i]) else 0.5 * (grid[j, i] + p["indicator"])
             grid[j, i] = value
         fig, ax = plt.subplots(figsize=(6.4, 5.2))
-        def edges(v):
-            v = np.asarray(v, dtype=float)
-            if len(v) == 1:
-                return np.array([v[0] - 0.05, v[0] + 0.05])
-            mid = 0.5 * (v[1:] + v[:-1])
-            return np.concatenate([[v[0] - (mid[0] - v[0])], mid, [v[-1] + (v[-1] - mid[-1])]])
         vmax = np.nanmax(np.abs(grid)) or 1.0
-        mesh = ax.pcolormesh(edges(alphas), edges(alpha_ws), grid, cmap="RdBu_r", vmin=-vmax, vmax=vmax)
+        mesh = ax.pcolormesh(axis_edges(alphas), axis_edges(alpha_ws), grid, cmap="RdBu_r", vmin=-vmax, vmax=vmax)
         fig.colorbar(mesh, ax=ax, label=r"$\langle|\omega|\rangle - \langle|\omega_0|\rangle$ [1/tau]")
         conv = [p for p in points if p["convective"]]
         ax.plot([p["alpha"] for p in conv], [p["alpha_w"] for p in conv], "o", color="k", ms=5,
@@ -273,6 +282,82 @@ def plot_sweep(folder, sweep, continuum=None):
         ax.set_title(f"L = {L:.4g} $\lambda$: vorticity indicator and onset", fontsize=10)
         ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(0.0, -0.12), ncol=2)
         save(fig, folder, f"map_L{L:.4g}.png")
+
+
+def fitted_curves(ax, fit, color):
+    """Both fitted forms of a `fit_amplitude_curve` entry over its fit range."""
+    import numpy as np
+
+    if "thresholdless" not in fit:
+        return
+    x = np.linspace(fit["fit_min"], 1.0, 300)
+    t, b = fit["thresholdless"], fit["bifurcation"]
+    ax.plot(x, t["c"] * (1 - x ** 2) ** t["beta"], "-", color=color, lw=1,
+            label=rf"$c(1-\alpha_w^2)^\beta$, $\beta$ = {t['beta']:.2f}, p = {t['p_value']:.2g}")
+    ax.plot(x, b["c"] * np.sqrt(np.maximum(0.0, b["alpha_w_th"] - x)), "--", color=color, lw=1,
+            label=rf"$c(\alpha_w^{{th}}-\alpha_w)^{{1/2}}$, $\alpha_w^{{th}}$ = {b['alpha_w_th']:.3f}, p = {b['p_value']:.2g}")
+
+
+def plot_onset(folder, onset):
+    import numpy as np
+
+    fig, ax = plt.subplots(figsize=(7.2, 5.0))
+    colors = ["tab:blue", "tab:red", "tab:green", "tab:purple"]
+    for k, fit in enumerate(onset["fits"]):
+        name, color = fit["pattern"], colors[k % len(colors)]
+        pts = [(p["alpha_w"], a["value"], a["error"]) for p in onset["points"] if "amplitudes" in p
+               for a in p["amplitudes"] if a["name"] == name and a["error"] is not None]
+        if not pts:
+            continue
+        x, v, e = (np.array(c, dtype=float) for c in zip(*pts))
+        ax.errorbar(x, v, yerr=e, fmt="o", color=color, ms=4, capsize=2, label=f"{name}: {fit['verdict']}")
+        fitted_curves(ax, fit, color)
+    failed = [p["alpha_w"] for p in onset["points"] if "failure" in p]
+    if failed:
+        ax.plot(failed, [0.0] * len(failed), "x", color="k", ms=8, label="failed run")
+    ax.axhline(0, color="0.6", lw=0.8)
+    ax.set_xlabel(r"$\alpha_w$")
+    ax.set_ylabel(r"pattern amplitude A [$\sqrt{T_0/m}$]")
+    ax.set_title(f"L = {onset['L_over_lambda']:.4g} $\\lambda$, $\\alpha$ = {onset['alpha']:g}: "
+                 f"{onset['replicas']} replicas a point; fits over $\\alpha_w \\geq$ {onset['fit_min']:g}", fontsize=9)
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(0.0, -0.13), ncol=2)
+    save(fig, folder, "amplitude_curve.png")
+
+
+def plot_amplitude_maps(folder, sweep):
+    import numpy as np
+
+    for L in sorted({p["L_over_lambda"] for p in sweep["points"]}):
+        fits = [f for f in sweep.get("amplitude_fits", []) if f["L_over_lambda"] == L]
+        for name in sorted({f["pattern"] for f in fits}):
+            entries = sorted((f for f in fits if f["pattern"] == name), key=lambda f: f["alpha"])
+            alphas = [f["alpha"] for f in entries]
+            alpha_ws = sorted({aw for f in entries for aw in f["alpha_w"]})
+            if not alphas or not alpha_ws:
+                continue
+            grid = np.full((len(alpha_ws), len(alphas)), np.nan)
+            for i, f in enumerate(entries):
+                for aw, v in zip(f["alpha_w"], f["value"]):
+                    grid[alpha_ws.index(aw), i] = v
+            fig, ax = plt.subplots(figsize=(6.4, 5.2))
+            vmax = np.nanmax(np.abs(grid)) if np.isfinite(grid).any() else 1.0
+            mesh = ax.pcolormesh(axis_edges(alphas), axis_edges(alpha_ws), grid, cmap="RdBu_r", vmin=-vmax, vmax=vmax)
+            fig.colorbar(mesh, ax=ax, label=f"A {name} [sqrt(T0/m)]")
+            th = [(f["alpha"], f["bifurcation"]) for f in entries if f["verdict"] == "threshold"]
+            if th:
+                ax.errorbar([a for a, _ in th], [b["alpha_w_th"] for _, b in th],
+                            yerr=[[b["alpha_w_th"] - b["alpha_w_th_low"] for _, b in th],
+                                  [b["alpha_w_th_high"] - b["alpha_w_th"] for _, b in th]],
+                            color="green", marker="s", capsize=3, label=r"bifurcation $\alpha_w^{th}$")
+            none = [f["alpha"] for f in entries if f["verdict"] == "no threshold"]
+            if none:
+                ax.plot(none, [1.0] * len(none), "v", color="k", mfc="none", ms=8, label="no threshold")
+            ax.set_xlabel(r"$\alpha$")
+            ax.set_ylabel(r"$\alpha_w$")
+            ax.set_title(f"L = {L:.4g} $\\lambda$: {name} amplitude", fontsize=10)
+            if th or none:
+                ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(0.0, -0.12), ncol=2)
+            save(fig, folder, f"amplitude_{name}_L{L:.4g}.png")
 
 
 def plot_sweep_comparison(folder, result):
@@ -412,7 +497,13 @@ def main():
         drawn += 1
     if os.path.exists(os.path.join(folder, "sweep.json")):
         with open(os.path.join(folder, "sweep.json")) as f:
-            plot_sweep(folder, json.load(f))
+            sweep = json.load(f)
+        plot_sweep(folder, sweep)
+        plot_amplitude_maps(folder, sweep)
+        drawn += 1
+    if os.path.exists(os.path.join(folder, "onset.json")):
+        with open(os.path.join(folder, "onset.json")) as f:
+            plot_onset(folder, json.load(f))
         drawn += 1
     if os.path.exists(os.path.join(folder, "stability.h5")):
         plot_stability(folder)
@@ -442,7 +533,7 @@ def main():
             return 2
         plot_overlay(folder, run)
     if drawn == 0:
-        print(f"zerog plot: error: {folder}: nothing to plot (no coefficients.json, fields.h5, basestate.h5, flow.h5, stability.h5, threshold summary, comparison.json, sweep.json)",
+        print(f"zerog plot: error: {folder}: nothing to plot (no coefficients.json, fields.h5, basestate.h5, flow.h5, stability.h5, threshold summary, comparison.json, sweep.json, onset.json)",
               file=sys.stderr)
         return 2
     return 0

@@ -14,7 +14,7 @@ endfunction()
 # core/ (no PETSc), the particle onset criterion.
 zerog_gtest(test_core unit SOURCES test_case.cpp test_coefficients.cpp test_field_file.cpp
             LIBS zerog_core zerog_hdf5 GTest::gtest_main)
-zerog_gtest(test_sweep unit SOURCES test_sweep.cpp LIBS zerog_coupling GTest::gtest_main)
+zerog_gtest(test_sweep unit SOURCES test_sweep.cpp test_onset.cpp LIBS zerog_coupling GTest::gtest_main)
 
 # The zerog program end to end: exit codes and messages for good and bad input.
 zerog_gtest(test_cli integration SOURCES test_cli.cpp LIBS GTest::gtest_main nlohmann_json::nlohmann_json)
@@ -34,6 +34,9 @@ zerog_gtest(test_validation validation SOURCES test_validation.cpp LIBS zerog_pa
 add_test(NAME sweep_mpi COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi_sweep.sh $<TARGET_FILE:zerog>
          ${PROJECT_SOURCE_DIR}/cases/quick-sweep.toml ${CMAKE_CURRENT_BINARY_DIR}/mpi_sweep_work)
 set_tests_properties(sweep_mpi PROPERTIES LABELS integration RESOURCE_LOCK mpi)
+add_test(NAME replicas_mpi COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi_replicas.sh $<TARGET_FILE:zerog>
+         ${PROJECT_SOURCE_DIR}/cases/small-alpha0.9-alphaw0.7.toml ${CMAKE_CURRENT_BINARY_DIR}/mpi_replicas_work)
+set_tests_properties(replicas_mpi PROPERTIES LABELS integration RESOURCE_LOCK mpi)
 
 if(ZEROG_WITH_CONTINUUM)
   # The continuum base state and its stability (PETSc, SLEPc, SUNDIALS); one executable, as each starts MPI.

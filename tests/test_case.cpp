@@ -55,6 +55,17 @@ TEST(Case, OverridesReplaceAndCreateKeys) {
   EXPECT_EQ(c.parameters["physics"]["alpha"], 0.7);
 }
 
+TEST(Case, OverridingOneOfTwoAlternativeKeysReplacesTheOther) {
+  // A case in collisions per disk and in L/lambda, overridden in tau and in sigma: no
+  // "not both" error, the override wins.
+  const auto c = parse_case("[physics]\nL_over_lambda = 15\nalpha = 0.9\n[particles]\nwarmup = 200\nsample = 2000\n", "t",
+                            {{"particles.sample_time", "1e6"}, {"particles.warmup_time", "5e4"}, {"physics.L_sigma", "500"}});
+  EXPECT_EQ(c.particles.sample.unit, zerog::RunLength::Unit::time);
+  EXPECT_EQ(c.particles.sample.value, 1e6);
+  EXPECT_EQ(c.particles.warmup.value, 5e4);
+  EXPECT_EQ(c.derived.L_sigma, 500.0);
+}
+
 TEST(Case, RunLengthsInCollisionsOrTime) {
   const auto c = parse_case("[physics]\nL_sigma = 50\nN = 10\nalpha = 1\n[particles]\nwarmup_time = 5\nsample = 30\n", "t");
   EXPECT_EQ(c.particles.warmup.unit, zerog::RunLength::Unit::time);

@@ -586,3 +586,48 @@ TEST(Simulate, CheckpointOfAnotherCaseIsNotResumed) {
 }
 
 }  // namespace
+
+TEST(Onset, AmplitudeCurveEndToEndResumesAndPlots) {
+  const fs::path out = fs::temp_directory_path() / "zerog_cli_onset";
+  fs::remove_all(out);
+  const std::string command = "onset " + std::string(CASES_DIR) +
+                              "/small-alpha0.9-alphaw0.7.toml --alpha-w 1,0.7,0.4 --replicas 2 --fit-above 0.3 "
+                              "--set particles.warmup=300 --set particles.sample=3000 --quiet --out " + out.string();
+  auto r = run(command);
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto first = read_json_file(out / "onset.json");
+  ASSERT_EQ(first["points"].size(), 3u);
+  ASSERT_EQ(first["fits"].size(), 2u);
+  for (const auto& p : first["points"]) {
+    ASSERT_EQ(p["amplitudes"].size(), 2u);
+    EXPECT_TRUE(p["amplitudes"][0]["error"].is_number());
+  }
+  EXPECT_TRUE(fs::exists(out / "alphaw0.7" / "replica-1" / "summary.json"));
+  // Run again: nothing is rerun and the result is the same.
+  const auto kept = fs::last_write_time(out / "alphaw0.7" / "replica-1" / "summary.json");
+  r = run(command);
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(fs::last_write_time(out / "alphaw0.7" / "replica-1" / "summary.json"), kept);
+  EXPECT_EQ(read_json_file(out / "onset.json")["fits"], first["fits"]);
+  ASSERT_EQ(run("plot " + out.string()).status, 0);
+  EXPECT_TRUE(fs::exists(out / "plots" / "amplitude_curve.png"));
+}
+
+TEST(Onset, BadInputExitsTwo) {
+  const std::string c = std::string(CASES_DIR) + "/small-alpha0.9-alphaw0.7.toml --out " +
+                        (fs::temp_directory_path() / "zerog_cli_onset_bad").string();
+  for (const auto& [arguments, expected] : std::vector<std::pair<std::string, std::string>>{
+           {"--alpha-w 1,1.2", "--alpha-w 1,1.2: '1.2'"},
+           {"--alpha-w 1,x", "'x' is not accepted"},
+           {"--alpha-w 0.5,0.5", "distinct"},
+           {"--replicas 0", "--replicas 0: accepted 1 to 1000"},
+           {"--fit-above 2", "--fit-above 2: accepted 0 to 1"}}) {
+    const auto r = run("onset " + c + " " + arguments);
+    EXPECT_EQ(r.status, 2) << arguments << ": " << r.output;
+    EXPECT_NE(r.output.find(expected), std::string::npos) << r.output;
+  }
+  const auto r = run("simulate " + c + " --replicas 0");
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("--replicas 0: accepted 1 to 1000"), std::string::npos) << r.output;
+}
+

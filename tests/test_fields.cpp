@@ -179,3 +179,129 @@ TEST(FieldSampler, SampledHeatFluxCarriesTheTalliedWallEnergyFlux) {
 }
 
 }  // namespace
+
+namespace {
+
+/// The four-cell pattern's velocity, written out: psi = -sin(2 pi x/L) sin(2 pi y/L),
+/// u = d_y psi, v = -d_x psi, divided by its largest speed 2 pi / L.
+Vec four_cell_velocity(const Vec& r, double L) {
+  const double k = 2 * pi / L;
+  return Vec{{-std::sin(k * r[0]) * std::cos(k * r[1]), std::cos(k * r[0]) * std::sin(k * r[1])}};
+}
+
+double amplitude_of(const FieldResult& r, const char* name) {
+  for (const auto& a : r.amplitudes)
+    if (a.name == name) return a.value;
+  return std::nan("");
+}
+double amplitude_error_of(const FieldResult& r, const char* name) {
+  for (const auto& a : r.amplitudes)
+    if (a.name == name) return a.error;
+  return std::nan("");
+}
+
+}  // namespace
+
+TEST(PatternAmplitude, AnExactPatternGivesItsSpeedAndNothingInTheOtherPattern) {
+  // Bins holding the mean of 0.03 U_p over their area (midpoint rule on 40 x 40 points a
+  // bin, relative error ~1e-4): the amplitude is 0.03, and the sine basis being orthogonal
+  // on the bins, the other pattern's is zero to round-off.
+  const FieldGrid g{8, 8, 4.0, 4.0, 1.0};
+  std::vector<double> ux(g.cells()), uy(g.cells());
+  const int sub = 40;
+  for (int j = 0; j < g.ny; ++j)
+    for (int i = 0; i < g.nx; ++i) {
+      Vec u{{0, 0}};
+      for (int q = 0; q < sub; ++q)
+        for (int p = 0; p < sub; ++p)
+          u += (0.03 / (sub * sub)) *
+               four_cell_velocity(Vec{{(i + (p + 0.5) / sub) * g.dx(), (j + (q + 0.5) / sub) * g.dy()}}, 4.0);
+      ux[g.index(i, j)] = u[0], uy[g.index(i, j)] = u[1];
+    }
+  ASSERT_EQ(flow_patterns()[0].name, std::string("four_cell"));
+  EXPECT_NEAR(pattern_amplitude(g, flow_patterns()[0], ux, uy), 0.03, 0.03 * 1e-3);
+  EXPECT_NEAR(pattern_amplitude(g, flow_patterns()[1], ux, uy), 0.0, 1e-15);
+  // The four cells of this field: clockwise in the lower left (psi minimum), as A > 0 says.
+  const auto psi = stream_function(g, ux, uy);
+  const auto cells = find_cells(g, psi, std::vector<double>(g.cells(), 1e-6));
+  ASSERT_EQ(cells.size(), 4u);
+  for (const auto& c : cells)
+    if (c.x < 2 && c.y < 2) {
+      EXPECT_EQ(c.sign, -1);
+    }
+}
+
+TEST(PatternAmplitude, SyntheticPatternWithNoiseIsRecoveredWithItsErrorBar) {
+  // Disks uniform in the box moving with A U_p plus thermal noise: over independent
+  // fields the amplitude averages to A and its spread matches the jackknife error bar.
+  const double L = 40, A = 0.02;
+  const FieldGrid g{8, 8, L, L, 10};
+  const int fields = 24;
+  double sum = 0, sum2 = 0, error2 = 0;
+  for (int f = 0; f < fields; ++f) {
+    FieldSampler sampler(g);
+    Random random(100 + f);
+    std::vector<Vec> r(200), v(200);
+    for (int s = 0; s < 400; ++s) {
+      for (std::size_t i = 0; i < r.size(); ++i) {
+        r[i] = Vec{{random.uniform() * L, random.uniform() * L}};
+        v[i] = A * four_cell_velocity(r[i], L) + Vec{{0.2 * random.normal(), 0.2 * random.normal()}};
+      }
+      sampler.add(r, v);
+    }
+    const auto result = sampler.finish(1.0, nlohmann::json::object());
+    const double a = amplitude_of(result, "four_cell");
+    sum += a, sum2 += a * a, error2 += std::pow(amplitude_error_of(result, "four_cell"), 2);
+    EXPECT_LT(std::abs(amplitude_of(result, "eight_cell")), 4 * amplitude_error_of(result, "eight_cell"));
+  }
+  const double mean = sum / fields, spread = std::sqrt((sum2 / fields - mean * mean) * fields / (fields - 1));
+  const double error = std::sqrt(error2 / fields);
+  // The mean within 3 standard errors of the mean; the spread of 24 values is known to
+  // about 15 %, so the jackknife error must match it to 40 %.
+  EXPECT_NEAR(mean, A, 3 * spread / std::sqrt(fields));
+  EXPECT_NEAR(error / spread, 1.0, 0.4) << "jackknife " << error << ", spread " << spread;
+}
+
+TEST(PatternAmplitude, EquilibriumReplicasAverageToZeroWithinTheirErrorBars) {
+  // alpha = alpha_w = 1 in the small box with thermal walls: equilibrium, no flow. The
+  // amplitudes of 8 replicas (fixed seeds) combined lie within 2 standard errors of zero,
+  // and the replicas scatter about their mean as their own error bars say (chi^2 test).
+  const int replicas = 8;
+  std::vector<Engine> engines;
+  std::vector<FieldSampler> samplers;
+  std::vector<FieldResult> results;
+  Case c;
+  for (int k = 0; k < replicas; ++k) {
+    c = parse_case("[physics]\nL_over_lambda = 1.875\npacking_fraction = 1e-3\nalpha = 1\nalpha_w = 1\n"
+                   "[walls]\nx = \"inelastic\"\ny = \"thermal\"\n",
+                   "t", {{"particles.seed", std::to_string(1 + k)}});
+    Engine engine(EngineSettings::from_case(c));
+    while (engine.tally().pair_collisions < 220 * 500) engine.step();
+    const FieldGrid grid{8, 8, c.derived.L_sigma, c.derived.L_sigma, c.derived.lambda_sigma};
+    const double interval = 0.5 * c.derived.lambda_sigma / std::sqrt(pi / 2);
+    samplers.emplace_back(grid);
+    double next = engine.time() + interval;
+    while (samplers.back().snapshots() < 4000) {
+      if (engine.next_event_time() > next) samplers.back().add(engine, next), next += interval;
+      else engine.step();
+    }
+    results.push_back(samplers.back().finish(interval, nlohmann::json::object()));
+  }
+  std::vector<const FieldSampler*> runs;
+  for (const auto& s : samplers) runs.push_back(&s);
+  const auto combined = FieldSampler::finish(runs, 0.5 * c.derived.lambda_sigma / std::sqrt(pi / 2), nlohmann::json::object());
+  double chi2 = 0;
+  int dof = 0;
+  for (const char* name : {"four_cell", "eight_cell"}) {
+    const double mean = amplitude_of(combined, name), error = amplitude_error_of(combined, name);
+    EXPECT_LT(std::abs(mean), 2 * error) << name << ": " << mean << " +- " << error;
+    double replica_mean = 0;
+    for (const auto& r : results) replica_mean += amplitude_of(r, name) / replicas;
+    for (const auto& r : results) chi2 += std::pow((amplitude_of(r, name) - replica_mean) / amplitude_error_of(r, name), 2);
+    dof += replicas - 1;
+  }
+  // chi^2 of 14 degrees of freedom: 99.8 % of draws lie in [4.07, 36.12].
+  EXPECT_GT(chi2, 4.07) << "the replicas scatter less than their error bars say";
+  EXPECT_LT(chi2, 36.12) << "the replicas scatter more than their error bars say";
+  EXPECT_EQ(dof, 14);
+}

@@ -1,4 +1,6 @@
 // The particle onset criterion on synthetic sweep data with a known threshold.
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 
@@ -60,13 +62,74 @@ TEST(SweepCriterion, ThresholdTopsTheConvectiveRunAndIgnoresIsolatedFalseAlarms)
   }
 }
 
+TEST(SweepFile, RunLengthsInTimeForTheSweepAndPerRegion) {
+  const fs::path dir = fs::temp_directory_path() / "zerog_sweep_lengths";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::ofstream(dir / "base.toml") << "[physics]\nL_over_lambda = 1.875\nalpha = 0.9\n[particles]\nwarmup = 10\nsample = 20\n";
+  std::ofstream(dir / "sweep.toml") << "case = \"base.toml\"\nalpha = [0.6, 0.9]\nalpha_w = [0.5, 1.0]\n"
+                                       "warmup_time = 100\nsample_time = 1000\n"
+                                       "[[region]]\nalpha = [0.5, 0.7]\nsample_time = 5000\n";
+  const auto plan = coupling::load_sweep(dir / "sweep.toml");
+  for (const auto& p : plan.points) {
+    const Case c = coupling::point_case(plan, p);
+    EXPECT_EQ(c.particles.warmup.unit, RunLength::Unit::time);
+    EXPECT_EQ(c.particles.warmup.value, 100);
+    EXPECT_EQ(c.particles.sample.unit, RunLength::Unit::time);
+    EXPECT_EQ(c.particles.sample.value, p.alpha <= 0.7 ? 5000 : 1000) << p.name;
+  }
+}
+
+TEST(SweepAmplitudes, FitsPerAlphaAndThePointsThatAreNotSteady) {
+  // Synthetic summaries: at alpha = 0.9 the four-cell amplitude grows as 0.02 (1 - alpha_w^2),
+  // at alpha = 0.8 it is a bifurcation at alpha_w = 0.85; one point drifts.
+  const fs::path dir = fs::temp_directory_path() / "zerog_sweep_amplitudes";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::ofstream(dir / "base.toml") << "[physics]\nL_over_lambda = 1.875\nalpha = 0.9\nalpha_w = 0.7\n";
+  std::ofstream(dir / "sweep.toml") << "case = \"base.toml\"\nalpha = [0.9, 0.8]\n"
+                                       "alpha_w = [1.0, 0.98, 0.95, 0.9, 0.85, 0.8, 0.7]\n";
+  const auto plan = coupling::load_sweep(dir / "sweep.toml");
+  for (const auto& p : plan.points) {
+    const double A = p.alpha == 0.9 ? 0.02 * (1 - p.alpha_w * p.alpha_w)
+                     : p.alpha == 0.8 ? 0.02 * std::sqrt(std::max(0.0, 0.85 - p.alpha_w)) : 0.0;
+    const bool drifts = p.alpha == 0.8 && p.alpha_w == 0.7;
+    fs::create_directories(dir / "out" / "points" / p.name);
+    write_json_atomically(dir / "out" / "points" / p.name / "summary.json",
+                          {{"collisions", 1}, {"n_cells", 0}, {"n_flow_centers", 0}, {"mean_abs_vorticity", 1e-4},
+                           {"mean_abs_vorticity_err", 1e-5}, {"u_max", 0.01}, {"u_max_err", 0.001},
+                           {"steady_state", !drifts}, {"error_bars_reliable", true}, {"wall_seconds", 1.0},
+                           {"amplitudes", {{{"name", "four_cell"}, {"value", A}, {"error", 1e-4}},
+                                           {{"name", "eight_cell"}, {"value", 0.0}, {"error", 1e-4}}}}});
+  }
+  const auto sweep = coupling::aggregate_sweep(plan, dir / "out");
+  int checked = 0;
+  for (const auto& f : sweep["amplitude_fits"]) {
+    if (f["pattern"] != "four_cell") continue;
+    if (f["alpha"] == 0.9) {
+      EXPECT_EQ(f["verdict"], "no threshold") << f.dump();
+      ++checked;
+    }
+    if (f["alpha"] == 0.8) {
+      EXPECT_EQ(f["verdict"], "threshold") << f.dump();
+      EXPECT_NEAR(f["bifurcation"]["alpha_w_th"].get<double>(), 0.85, 0.01);
+      ++checked;
+    }
+  }
+  EXPECT_EQ(checked, 2);
+  ASSERT_EQ(sweep["not_steady"].size(), 1u);
+  EXPECT_NE(sweep["not_steady"][0]["name"].get<std::string>().find("alpha0.8_alphaw0.7"), std::string::npos);
+}
+
 TEST(SweepFile, BadInputIsRejected) {
   const fs::path dir = fs::temp_directory_path() / "zerog_sweep_bad";
   fs::create_directories(dir);
   std::ofstream(dir / "base.toml") << "[physics]\nL_over_lambda = 1.875\nalpha = 0.9\n";
   for (const std::string text : {"alpha = [0.9]\n", "case = \"base.toml\"\nalpha = [1.5]\n",
                                  "case = \"base.toml\"\nalphaw = [0.5]\n", "case = \"base.toml\"\nreplicas = 0\n",
-                                 "case = \"missing.toml\"\n"}) {
+                                 "case = \"missing.toml\"\n", "case = \"base.toml\"\nsample_time = -1\n",
+                                 "case = \"base.toml\"\n[[region]]\nalpha = [0.9, 0.5]\n",
+                                 "case = \"base.toml\"\n[[region]]\nbeta = 1\n"}) {
     std::ofstream(dir / "sweep.toml") << text;
     EXPECT_THROW(coupling::load_sweep(dir / "sweep.toml"), InputError) << text;
   }

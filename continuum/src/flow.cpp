@@ -346,6 +346,8 @@ FlowDiagnostics flow_diagnostics(const FieldSet& fields) {
         sum += 2 * (Pyy[k] - Pxx[k]) / (Pyy[k] + Pxx[k]), ++bins;
       }
   d.normal_stress_difference_bulk = bins ? sum / bins : std::nan("");
+  for (const auto& pattern : flow_patterns())
+    d.amplitudes.push_back({pattern.name, pattern_amplitude(g, pattern, ux, uy), std::nan("")});
   return d;
 }
 

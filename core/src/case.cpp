@@ -213,6 +213,15 @@ void apply_override(const std::string& source, toml::table& root, const Override
       throw InputError(fmt::format("{}: --set {}: '{}' is not a table", source, o.key, path[i]));
     table = node->as_table();
   }
+  // Keys that are alternatives to each other: overriding one replaces the other, so that
+  // --set particles.sample_time=... works on a case that gives particles.sample.
+  static const std::vector<std::pair<std::string, std::string>> alternatives = {
+      {"particles.warmup", "particles.warmup_time"}, {"particles.sample", "particles.sample_time"},
+      {"physics.L_over_lambda", "physics.L_sigma"}, {"physics.packing_fraction", "physics.N"}};
+  for (const auto& [a, b] : alternatives) {
+    if (o.key == a) table->erase(b.substr(b.find('.') + 1));
+    if (o.key == b) table->erase(a.substr(a.find('.') + 1));
+  }
   table->insert_or_assign(path.back(), *value_table.get("v"));
 }
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <queue>
 
 namespace zerog {
@@ -227,6 +228,44 @@ nlohmann::json cells_json(const std::vector<ConvectionCell>& cells, double lengt
 nlohmann::json flow_centres_json(const std::vector<FlowCentre>& centres, double length_sigma) {
   nlohmann::json out = nlohmann::json::array();
   for (const auto& c : centres) out.push_back({{"x", c.x / length_sigma}, {"y", c.y / length_sigma}});
+  return out;
+}
+
+
+const std::vector<FlowPattern>& flow_patterns() {
+  static const std::vector<FlowPattern> patterns = {{"four_cell", 2, 2}, {"eight_cell", 4, 2}};
+  return patterns;
+}
+
+double pattern_amplitude(const FieldGrid& g, const FlowPattern& p, const std::vector<double>& ux,
+                         const std::vector<double>& uy) {
+  // psi_p = -sin(a x) sin(b y) (minus: clockwise in the lower-left cell for A > 0),
+  // U_p = (d_y psi_p, -d_x psi_p) / max |curl psi_p|, the maximum being max(a, b). A bin
+  // holds the mean velocity over its area, so U_p is averaged over each bin too (exactly):
+  // a field A U_p sampled into bins then gives A on any grid.
+  const double a = std::numbers::pi * p.m / g.Lx_sigma, b = std::numbers::pi * p.n / g.Ly_sigma;
+  const double scale = 1.0 / std::max(a, b);
+  auto mean_sin = [](double k, double lo, double hi) { return (std::cos(k * lo) - std::cos(k * hi)) / (k * (hi - lo)); };
+  auto mean_cos = [](double k, double lo, double hi) { return (std::sin(k * hi) - std::sin(k * lo)) / (k * (hi - lo)); };
+  double projection = 0, norm = 0;
+  for (int j = 0; j < g.ny; ++j)
+    for (int i = 0; i < g.nx; ++i) {
+      const std::size_t k = g.index(i, j);
+      if (!std::isfinite(ux[k]) || !std::isfinite(uy[k])) continue;
+      const double x0 = i * g.dx(), x1 = x0 + g.dx(), y0 = j * g.dy(), y1 = y0 + g.dy();
+      const double px = -scale * b * mean_sin(a, x0, x1) * mean_cos(b, y0, y1);
+      const double py = scale * a * mean_cos(a, x0, x1) * mean_sin(b, y0, y1);
+      projection += ux[k] * px + uy[k] * py;
+      norm += px * px + py * py;
+    }
+  return norm > 0 ? projection / norm : std::numeric_limits<double>::quiet_NaN();
+}
+
+nlohmann::json amplitudes_json(const std::vector<PatternAmplitude>& amplitudes) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const auto& a : amplitudes)
+    out.push_back({{"name", a.name}, {"value", a.value},
+                   {"error", std::isfinite(a.error) ? nlohmann::json(a.error) : nlohmann::json(nullptr)}});
   return out;
 }
 

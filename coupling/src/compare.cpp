@@ -159,6 +159,12 @@ std::string markdown_report(const std::vector<FieldComparison>& comparisons, con
     const auto& c = side("continuum");
     text += fmt::format("| u_max (sqrt(T0/m)) | {:.4g} +- {:.2g} | {:.4g} |\n", p["u_max"].get<double>(),
                         p.value("u_max_err", 0.0), c["u_max"].get<double>());
+    for (const auto& pa : p["amplitudes"])
+      for (const auto& ca : c["amplitudes"])
+        if (pa["name"] == ca["name"])
+          text += fmt::format("| amplitude {} (sqrt(T0/m); > 0: lower-left cell clockwise) | {:.4g} +- {:.2g} | {:.4g} |\n",
+                              pa["name"].get<std::string>(), pa["value"].get<double>(),
+                              pa["error"].is_number() ? pa["error"].get<double>() : std::nan(""), ca["value"].get<double>());
     text += fmt::format("| cells (x, y in lambda; + counter-clockwise) | {}: {} | {}: {} |\n", p["n_cells"].get<int>(),
                         cell_list(p["cells"]), c["n_cells"].get<int>(), cell_list(c["cells"]));
     text += fmt::format("| flow centres | {}: {} | {}: {} |\n", p["n_flow_centers"].get<int>(),
@@ -276,6 +282,7 @@ nlohmann::json flow_structure(const nlohmann::json& particle_summary, const nloh
                        {"n_flow_centers", s.value("n_flow_centers", 0)},
                        {"flow_centers", s.value("flow_centers", nlohmann::json::array())}};
     if (s.contains("u_max_err")) out["u_max_err"] = s["u_max_err"];
+    out["amplitudes"] = s.value("amplitudes", nlohmann::json::array());
     out["lower_left_sign"] = lower_left(out["cells"]);
     return out;
   };

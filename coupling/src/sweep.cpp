@@ -12,6 +12,8 @@
 
 #include "zerog/core/errors.hpp"
 #include "zerog/core/field_file.hpp"
+#include "zerog/core/flow_diagnostics.hpp"
+#include "zerog/coupling/onset.hpp"
 #include "zerog/core/output.hpp"
 #include "zerog/core/version.hpp"
 #include "zerog/particles/run.hpp"
@@ -76,10 +78,11 @@ SweepPlan load_sweep(const fs::path& file) {
   }
   const std::string source = file.string();
   for (const auto& [key, node] : t) {
-    static const std::set<std::string> known{"case", "L_over_lambda", "alpha", "alpha_w", "replicas", "set"};
+    static const std::set<std::string> known{"case",        "L_over_lambda", "alpha",  "alpha_w",  "replicas",
+                                             "warmup_time", "sample_time",   "region", "fit_above", "set"};
     if (!known.count(std::string(key.str())))
       throw InputError(fmt::format("{}: unknown key '{}'; accepted keys: case, L_over_lambda, alpha, alpha_w, "
-                                   "replicas, set", source, key.str()));
+                                   "replicas, warmup_time, sample_time, region, fit_above, set", source, key.str()));
   }
   SweepPlan plan;
   plan.file = fs::absolute(file);
@@ -98,6 +101,56 @@ SweepPlan load_sweep(const fs::path& file) {
   const auto Ls = number_list(t, source, "L_over_lambda", 0, true, 1e9, {base.derived.L_over_lambda});
   const auto alphas = number_list(t, source, "alpha", 0, true, 1, {base.physics.alpha});
   const auto alpha_ws = number_list(t, source, "alpha_w", 0, false, 1, {base.physics.alpha_w});
+  // Run lengths in time: the sweep's, then the last [[region]] that holds the point.
+  auto time_of = [&](const toml::table& table, const std::string& where, const char* key) -> std::optional<double> {
+    const toml::node* node = table.get(key);
+    if (!node) return std::nullopt;
+    const auto v = node->value<double>();
+    if (!v || !(*v > 0) || !std::isfinite(*v))
+      throw InputError(fmt::format("{}: {}{}: must be a time in tau > 0", source, where, key));
+    return *v;
+  };
+  struct Region {
+    double alpha_low = 0, alpha_high = 1, alpha_w_low = 0, alpha_w_high = 1;
+    std::optional<double> warmup_time, sample_time;
+  };
+  const Region global{0, 1, 0, 1, time_of(t, "", "warmup_time"), time_of(t, "", "sample_time")};
+  std::vector<Region> regions;
+  if (const toml::node* node = t.get("region")) {
+    const auto* array = node->as_array();
+    if (!array) throw InputError(fmt::format("{}: region must be an array of tables ([[region]])", source));
+    for (std::size_t k = 0; k < array->size(); ++k) {
+      const auto* table = array->get(k)->as_table();
+      const std::string where = fmt::format("region {}: ", k + 1);
+      if (!table) throw InputError(fmt::format("{}: {}must be a table ([[region]])", source, where));
+      for (const auto& [key, value] : *table)
+        if (!std::set<std::string>{"alpha", "alpha_w", "warmup_time", "sample_time"}.count(std::string(key.str())))
+          throw InputError(fmt::format("{}: {}unknown key '{}'; accepted keys: alpha = [low, high], alpha_w = [low, "
+                                       "high], warmup_time, sample_time", source, where, key.str()));
+      Region r{0, 1, 0, 1, time_of(*table, where, "warmup_time"), time_of(*table, where, "sample_time")};
+      for (const char* key : {"alpha", "alpha_w"}) {
+        const auto range = number_list(*table, source + ": " + where.substr(0, where.size() - 2), key, 0, false, 1, {0, 1});
+        if (range.size() != 2 || range[0] > range[1])
+          throw InputError(fmt::format("{}: {}{} = [low, high] with low <= high", source, where, key));
+        (key == std::string("alpha") ? r.alpha_low : r.alpha_w_low) = range[0];
+        (key == std::string("alpha") ? r.alpha_high : r.alpha_w_high) = range[1];
+      }
+      regions.push_back(r);
+    }
+  }
+  auto lengths_of = [&](double alpha, double alpha_w) {
+    Region chosen = global;
+    for (const auto& r : regions)
+      if (alpha >= r.alpha_low && alpha <= r.alpha_high && alpha_w >= r.alpha_w_low && alpha_w <= r.alpha_w_high) {
+        if (r.warmup_time) chosen.warmup_time = r.warmup_time;
+        if (r.sample_time) chosen.sample_time = r.sample_time;
+      }
+    std::vector<Override> lengths;
+    if (chosen.warmup_time) lengths.push_back({"particles.warmup_time", fmt::format("{}", *chosen.warmup_time)});
+    if (chosen.sample_time) lengths.push_back({"particles.sample_time", fmt::format("{}", *chosen.sample_time)});
+    return lengths;
+  };
+  plan.fit_min = number_list(t, source, "fit_above", 0, false, 1, {plan.fit_min}).front();
   const auto replicas = t["replicas"].value<std::int64_t>().value_or(1);
   if (replicas < 1 || replicas > 1000) throw InputError(fmt::format("{}: replicas = {}: accepted 1 to 1000", source, replicas));
   for (double L : Ls)
@@ -107,7 +160,7 @@ SweepPlan load_sweep(const fs::path& file) {
         for (double aw : alpha_ws) pairs.push_back({a, aw});
       if (std::find(pairs.begin(), pairs.end(), std::pair{1.0, 1.0}) == pairs.end()) pairs.insert(pairs.begin(), {1.0, 1.0});
       for (auto [a, aw] : pairs)
-        plan.points.push_back({L, a, aw, r, fmt::format("L{:g}_alpha{:g}_alphaw{:g}_r{}", L, a, aw, r)});
+        plan.points.push_back({L, a, aw, r, fmt::format("L{:g}_alpha{:g}_alphaw{:g}_r{}", L, a, aw, r), lengths_of(a, aw)});
     }
   return plan;
 }
@@ -118,6 +171,7 @@ Case point_case(const SweepPlan& plan, const SweepPoint& p) {
   overrides.push_back({"physics.alpha", fmt::format("{}", p.alpha)});
   overrides.push_back({"physics.alpha_w", fmt::format("{}", p.alpha_w)});
   overrides.push_back({"particles.seed", fmt::format("{}", plan.base_seed + static_cast<std::uint64_t>(p.replica))});
+  overrides.insert(overrides.end(), p.lengths.begin(), p.lengths.end());
   return load_case(plan.base_case, overrides);
 }
 
@@ -187,7 +241,7 @@ nlohmann::json aggregate_sweep(const SweepPlan& plan, const fs::path& out) {
       baseline[{p.L_over_lambda, p.replica}] = (*s)["mean_abs_vorticity"].get<double>(),
       baseline_err[{p.L_over_lambda, p.replica}] = (*s)["mean_abs_vorticity_err"].get<double>();
   }
-  nlohmann::json points = nlohmann::json::array();
+  nlohmann::json points = nlohmann::json::array(), not_steady = nlohmann::json::array();
   // (L, alpha) -> alpha_w -> replicas found convective / total
   std::map<std::pair<double, double>, std::map<double, std::pair<int, int>>> table;
   for (std::size_t k = 0; k < plan.points.size(); ++k) {
@@ -210,7 +264,16 @@ nlohmann::json aggregate_sweep(const SweepPlan& plan, const fs::path& out) {
                       {"replica", p.replica}, {"indicator", w - w0}, {"indicator_err", std::hypot(e, e0)},
                       {"u_max", s["u_max"]}, {"u_max_err", s["u_max_err"]}, {"n_cells", s["n_cells"]},
                       {"n_flow_centers", s["n_flow_centers"]}, {"convective", convective}, {"baseline", baseline},
-                      {"steady_state", s["steady_state"]}, {"wall_seconds", s["wall_seconds"]}});
+                      {"amplitudes", s.value("amplitudes", nlohmann::json(nullptr))},
+                      {"steady_state", s["steady_state"]}, {"error_bars_reliable", s.value("error_bars_reliable", true)},
+                      {"sim_time", s.value("sim_time", 0.0)}, {"wall_seconds", s["wall_seconds"]}});
+    std::vector<std::string> reasons;
+    if (!s["steady_state"].get<bool>())
+      reasons.push_back("the kinetic energy drifts between the two halves of the sample: lengthen the warmup");
+    if (!s.value("error_bars_reliable", true))
+      reasons.push_back(fmt::format("only {} blocks of two correlation times ({:.4g} tau): lengthen the sample",
+                                    s.value("blocks", 0), s.value("correlation_time", 0.0)));
+    if (!reasons.empty()) not_steady.push_back({{"name", p.name}, {"reasons", reasons}});
     auto& cell = table[{p.L_over_lambda, p.alpha}][p.alpha_w];
     cell.first += convective, cell.second += 1;
   }
@@ -243,13 +306,37 @@ nlohmann::json aggregate_sweep(const SweepPlan& plan, const fs::path& out) {
     }
     thresholds.push_back(entry);
   }
+  // Amplitude curves along alpha_w per (L, alpha) and pattern: replicas averaged with
+  // inverse-variance weights, then both forms fitted.
+  nlohmann::json amplitude_fits = nlohmann::json::array();
+  for (const auto& [key, by_alpha_w] : table) {
+    for (std::size_t a = 0; a < flow_patterns().size(); ++a) {
+      AmplitudeData curve;
+      for (const auto& [alpha_w, count] : by_alpha_w) {
+        double weight = 0, weighted = 0;
+        for (const auto& p : points)
+          if (p["L_over_lambda"] == key.first && p["alpha"] == key.second && p["alpha_w"] == alpha_w &&
+              p.contains("amplitudes") && p["amplitudes"].is_array() && p["amplitudes"][a]["error"].is_number()) {
+            const double e = p["amplitudes"][a]["error"].get<double>();
+            if (e > 0) weight += 1 / (e * e), weighted += p["amplitudes"][a]["value"].get<double>() / (e * e);
+          }
+        if (weight > 0)
+          curve.alpha_w.push_back(alpha_w), curve.value.push_back(weighted / weight), curve.error.push_back(1 / std::sqrt(weight));
+      }
+      nlohmann::json entry = fit_amplitude_curve(curve, plan.fit_min);
+      entry.update({{"L_over_lambda", key.first}, {"alpha", key.second}, {"pattern", flow_patterns()[a].name},
+                    {"alpha_w", curve.alpha_w}, {"value", curve.value}, {"error", curve.error}});
+      amplitude_fits.push_back(entry);
+    }
+  }
   return {{"command", "sweep"}, {"zerog_version", version()}, {"sweep_file", plan.file.string()},
           {"base_case", plan.base_case.string()},
           {"criterion", "convective: at least one convective cell (stream-function extremum above the threshold a "
                         "noise-only field exceeds with probability 1 %), the alpha = alpha_w = 1 baseline never; "
                         "alpha_w_th between the top of the run of convective alpha_w that starts at the lowest one "
                         "swept and the next higher alpha_w swept"},
-          {"points", points}, {"thresholds", thresholds}};
+          {"points", points}, {"thresholds", thresholds}, {"amplitude_fits", amplitude_fits},
+          {"not_steady", not_steady}};
 }
 
 void write_sweep_table(const fs::path& path, const nlohmann::json& aggregate) {
@@ -263,6 +350,16 @@ void write_sweep_table(const fs::path& path, const nlohmann::json& aggregate) {
                                              : p[key].get<double>());
     columns.emplace_back(key, std::move(column));
   }
+  for (std::size_t a = 0; a < flow_patterns().size(); ++a)
+    for (const char* part : {"value", "error"}) {
+      std::vector<double> column;
+      for (const auto& p : aggregate["points"]) {
+        const auto* amplitudes = p.contains("amplitudes") && p["amplitudes"].is_array() ? &p["amplitudes"] : nullptr;
+        column.push_back(amplitudes && (*amplitudes)[a][part].is_number() ? (*amplitudes)[a][part].get<double>() : std::nan(""));
+      }
+      columns.emplace_back(fmt::format("A_{}{}", flow_patterns()[a].name, part == std::string("error") ? "_err" : ""),
+                           std::move(column));
+    }
   nlohmann::json attributes = aggregate;
   attributes.erase("points");  // the columns hold them
   write_table_file(path, attributes, columns);

@@ -107,7 +107,7 @@ nlohmann::json compare_sweep(const SweepComparisonSettings& settings) {
       if (same(t["L_over_lambda"].get<double>(), L) && same(t["alpha"].get<double>(), a)) continuum = t;
     if (continuum.is_null()) {
       say(fmt::format("continuum threshold at L = {:g} lambda, alpha = {:g}", L, a));
-      const auto onset = continuum::find_onset([&](double aw) { return with_grid(point_case(plan, {L, a, aw, 0, ""})); },
+      const auto onset = continuum::find_onset([&](double aw) { return with_grid(point_case(plan, {L, a, aw, 0, "", {}})); },
                                                "alpha_w", continuum::alpha_w_scan(settings.steps), settings.tolerance,
                                                settings.nev);
       continuum = continuum::onset_json(onset);

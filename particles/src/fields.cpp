@@ -5,6 +5,7 @@
 #include <istream>
 #include <limits>
 #include <ostream>
+#include <stdexcept>
 
 #include "zerog/core/errors.hpp"
 #include "zerog/particles/engine.hpp"
@@ -67,6 +68,7 @@ MeanError block_mean(const std::vector<double>& x, std::size_t begin, std::size_
 struct Estimate {
   std::vector<std::vector<double>> fields;
   double u_max = 0, mean_abs_vorticity = 0;
+  std::vector<double> amplitudes;  ///< of flow_patterns(), in the raw velocity
 };
 
 const std::vector<std::pair<const char*, const char*>>& field_names() {
@@ -138,6 +140,7 @@ Estimate estimate(const FieldGrid& g, const std::vector<double>& S, double snaps
     sum_abs += std::abs(e.fields[12][b]);
   }
   e.mean_abs_vorticity = sum_abs / g.cells();
+  for (const auto& pattern : flow_patterns()) e.amplitudes.push_back(pattern_amplitude(g, pattern, e.fields[1], e.fields[2]));
   return e;
 }
 
@@ -208,32 +211,31 @@ void FieldSampler::add(const std::vector<Vec>& positions, const std::vector<Vec>
 }
 
 FieldResult FieldSampler::finish(double interval, const nlohmann::json& parameters) const {
+  return finish({this}, interval, parameters);
+}
+
+FieldResult FieldSampler::finish(const std::vector<const FieldSampler*>& runs, double interval,
+                                 const nlohmann::json& parameters) {
+  if (runs.empty()) throw std::logic_error("FieldSampler::finish: no runs");
+  const FieldGrid& grid = runs.front()->grid_;
+  const std::size_t size = runs.front()->current_.size();
   FieldResult result;
-  result.snapshots = snapshots_;
-  const std::size_t size = current_.size();
-  std::vector<std::vector<double>> series(kObservables);
-  for (std::size_t k = 0; k < series_.size(); ++k) series[k % kObservables].push_back(series_[k]);
-  double tau = 0.5;
-  for (const auto& x : series) tau = std::max(tau, integrated_autocorrelation(x));
-  result.correlation_time = tau * interval;
-  // Blocks of at least two correlation times (4 tau samples), made of whole mini-blocks;
-  // what is left over (and the unfinished mini-block) joins the last block.
-  const int wanted = std::max(1, static_cast<int>(std::ceil(4 * tau / per_block_)));
-  int group = wanted, count = blocks_done_ / std::max(group, 1);
-  result.error_bars_reliable = count >= kMinBlocks;
-  if (count < kMinBlocks) group = std::max(1, blocks_done_ / kMinBlocks), count = blocks_done_ / group;
-  if (count < 2) throw RuntimeFailure("too few snapshots for fields with error bars: make the sample phase longer");
-  std::vector<std::vector<double>> S(count, std::vector<double>(size, 0.0));
-  std::vector<double> snaps(count, 0.0);
-  for (int b = 0; b < blocks_done_; ++b) {
-    const int k = std::min(b / group, count - 1);
-    for (std::size_t s = 0; s < size; ++s) S[k][s] += blocks_[b * size + s];
-    snaps[k] += per_block_;
+  result.error_bars_reliable = result.steady_state = true;
+  std::vector<std::vector<double>> S;  // the blocks of every run
+  std::vector<double> snaps;
+  for (const FieldSampler* run : runs) {
+    if (run->current_.size() != size) throw std::logic_error("FieldSampler::finish: runs on different grids");
+    const RunBlocks blocks = run->blocks(interval);
+    result.snapshots += run->snapshots_;
+    result.correlation_time = std::max(result.correlation_time, blocks.correlation_time);
+    result.error_bars_reliable = result.error_bars_reliable && blocks.reliable;
+    result.steady_state = result.steady_state && blocks.steady;
+    result.snapshots_per_block = std::max(result.snapshots_per_block, blocks.snapshots_per_block);
+    S.insert(S.end(), blocks.sums.begin(), blocks.sums.end());
+    snaps.insert(snaps.end(), blocks.snapshots.begin(), blocks.snapshots.end());
   }
-  for (std::size_t s = 0; s < size; ++s) S[count - 1][s] += current_[s];
-  snaps[count - 1] += in_current_;
+  const int count = static_cast<int>(S.size());
   result.blocks = count;
-  result.snapshots_per_block = group * per_block_;
 
   std::vector<double> total(size, 0.0);
   double total_snaps = 0;
@@ -241,24 +243,26 @@ FieldResult FieldSampler::finish(double interval, const nlohmann::json& paramete
     for (std::size_t s = 0; s < size; ++s) total[s] += S[k][s];
     total_snaps += snaps[k];
   }
-  const Estimate full = estimate(grid_, total, total_snaps);
+  const Estimate full = estimate(grid, total, total_snaps);
   // Jackknife over blocks: leave one out, spread of the estimates.
-  const std::size_t nf = full.fields.size(), cells = grid_.cells();
+  const std::size_t nf = full.fields.size(), cells = grid.cells(), na = full.amplitudes.size();
   std::vector<std::vector<double>> sum(nf, std::vector<double>(cells, 0.0)), sum2 = sum;
   double su = 0, su2 = 0, sw = 0, sw2 = 0;
+  std::vector<double> sa(na, 0.0), sa2(na, 0.0);
   std::vector<double> left(size);
   for (int k = 0; k < count; ++k) {
     for (std::size_t s = 0; s < size; ++s) left[s] = total[s] - S[k][s];
-    const Estimate e = estimate(grid_, left, total_snaps - snaps[k]);
+    const Estimate e = estimate(grid, left, total_snaps - snaps[k]);
     for (std::size_t f = 0; f < nf; ++f)
       for (std::size_t b = 0; b < cells; ++b) sum[f][b] += e.fields[f][b], sum2[f][b] += e.fields[f][b] * e.fields[f][b];
     su += e.u_max, su2 += e.u_max * e.u_max, sw += e.mean_abs_vorticity, sw2 += e.mean_abs_vorticity * e.mean_abs_vorticity;
+    for (std::size_t a = 0; a < na; ++a) sa[a] += e.amplitudes[a], sa2[a] += e.amplitudes[a] * e.amplitudes[a];
   }
   auto jackknife = [&](double s, double s2) {
     const double mean = s / count;
     return std::sqrt(std::max(0.0, (count - 1.0) * (s2 / count - mean * mean)));
   };
-  result.fields.grid = grid_;
+  result.fields.grid = grid;
   result.fields.parameters = parameters;
   for (std::size_t f = 0; f < nf; ++f) {
     Field field{field_names()[f].first, field_names()[f].second, full.fields[f], std::vector<double>(cells)};
@@ -267,13 +271,43 @@ FieldResult FieldSampler::finish(double interval, const nlohmann::json& paramete
   }
   result.u_max = full.u_max, result.u_max_err = jackknife(su, su2);
   result.mean_abs_vorticity = full.mean_abs_vorticity, result.mean_abs_vorticity_err = jackknife(sw, sw2);
+  for (std::size_t a = 0; a < na; ++a)
+    result.amplitudes.push_back({flow_patterns()[a].name, full.amplitudes[a], jackknife(sa[a], sa2[a])});
   const auto& T = full.fields[3];
   result.T_min = std::numeric_limits<double>::infinity(), result.T_max = -result.T_min;
   for (double t : T)
     if (std::isfinite(t)) result.T_min = std::min(result.T_min, t), result.T_max = std::max(result.T_max, t);
   const auto* psi = result.fields.find("psi");
-  result.cells = find_cells(grid_, psi->value, psi->error);
-  result.flow_centres = find_flow_centres(grid_, psi->value, psi->error, result.cells);
+  result.cells = find_cells(grid, psi->value, psi->error);
+  result.flow_centres = find_flow_centres(grid, psi->value, psi->error, result.cells);
+  return result;
+}
+
+FieldSampler::RunBlocks FieldSampler::blocks(double interval) const {
+  RunBlocks out;
+  const std::size_t size = current_.size();
+  std::vector<std::vector<double>> series(kObservables);
+  for (std::size_t k = 0; k < series_.size(); ++k) series[k % kObservables].push_back(series_[k]);
+  double tau = 0.5;
+  for (const auto& x : series) tau = std::max(tau, integrated_autocorrelation(x));
+  out.correlation_time = tau * interval;
+  // Blocks of at least two correlation times (4 tau samples), made of whole mini-blocks;
+  // what is left over (and the unfinished mini-block) joins the last block.
+  const int wanted = std::max(1, static_cast<int>(std::ceil(4 * tau / per_block_)));
+  int group = wanted, count = blocks_done_ / std::max(group, 1);
+  out.reliable = count >= kMinBlocks;
+  if (count < kMinBlocks) group = std::max(1, blocks_done_ / kMinBlocks), count = blocks_done_ / group;
+  if (count < 2) throw RuntimeFailure("too few snapshots for fields with error bars: make the sample phase longer");
+  out.sums.assign(count, std::vector<double>(size, 0.0));
+  out.snapshots.assign(count, 0.0);
+  for (int b = 0; b < blocks_done_; ++b) {
+    const int k = std::min(b / group, count - 1);
+    for (std::size_t s = 0; s < size; ++s) out.sums[k][s] += blocks_[b * size + s];
+    out.snapshots[k] += per_block_;
+  }
+  for (std::size_t s = 0; s < size; ++s) out.sums[count - 1][s] += current_[s];
+  out.snapshots[count - 1] += in_current_;
+  out.snapshots_per_block = group * per_block_;
   // Steady state: the kinetic energy of the two halves of the sample agrees within error
   // (trivially so when it is conserved).
   const auto& energy = series[0];
@@ -281,9 +315,8 @@ FieldResult FieldSampler::finish(double interval, const nlohmann::json& paramete
   const auto length = static_cast<std::size_t>(std::max(1.0, std::ceil(4 * tau)));
   const auto first = block_mean(energy, 0, half, length), second = block_mean(energy, half, 2 * half, length);
   const double spread = std::hypot(first.error, second.error);
-  result.steady_state = std::isfinite(spread) &&
-                        std::abs(first.mean - second.mean) <= 3 * spread + 1e-12 * std::abs(first.mean);
-  return result;
+  out.steady = std::isfinite(spread) && std::abs(first.mean - second.mean) <= 3 * spread + 1e-12 * std::abs(first.mean);
+  return out;
 }
 
 void FieldSampler::save(std::ostream& out) const {

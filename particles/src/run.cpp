@@ -108,6 +108,33 @@ nlohmann::json resume_key(nlohmann::json parameters) {
   return parameters;
 }
 
+template <typename T>
+void write_raw(std::ostream& out, const T& v) { out.write(reinterpret_cast<const char*>(&v), sizeof v); }
+
+constexpr const char* kSamplerFile = "sampler.bin";
+
+/// What the fields add to summary.json.
+nlohmann::json field_summary(const FieldResult& fields, double lambda) {
+  return {{"u_max", fields.u_max}, {"u_max_err", fields.u_max_err},
+          {"mean_abs_vorticity", fields.mean_abs_vorticity}, {"mean_abs_vorticity_err", fields.mean_abs_vorticity_err},
+          {"amplitudes", amplitudes_json(fields.amplitudes)},
+          {"n_cells", fields.cells.size()}, {"cells", cells_json(fields.cells, lambda)},
+          {"n_flow_centers", fields.flow_centres.size()}, {"flow_centers", flow_centres_json(fields.flow_centres, lambda)},
+          {"steady_state", fields.steady_state}, {"T_min", fields.T_min}, {"T_max", fields.T_max},
+          {"correlation_time", fields.correlation_time}, {"blocks", fields.blocks},
+          {"snapshots_per_block", fields.snapshots_per_block}, {"error_bars_reliable", fields.error_bars_reliable},
+          {"positions_unit", "lambda"}};
+}
+
+void warn_about(const FieldResult& fields, const char* warmup_key, const char* sample_key) {
+  if (!fields.steady_state)
+    fmt::print(stderr, "zerog simulate: WARNING: the kinetic energy drifts between the two halves of the "
+                       "sample: the fields were not sampled in a steady state; lengthen {}\n", warmup_key);
+  if (!fields.error_bars_reliable)
+    fmt::print(stderr, "zerog simulate: warning: only {} blocks of two correlation times ({:.4g} tau): "
+                       "the error bars are rough; lengthen {}\n", fields.blocks, fields.correlation_time, sample_key);
+}
+
 }  // namespace
 
 nlohmann::json run_simulation(const Case& c, const RunOptions& options) {
@@ -257,31 +284,136 @@ nlohmann::json run_simulation(const Case& c, const RunOptions& options) {
     field_parameters["sampling"] = {{"interval", interval}, {"snapshots", sampler.snapshots()}};
     const FieldResult fields = sampler.finish(interval, field_parameters);
     write_field_file(options.out / "fields.h5", fields.fields);
-    const double lambda = c.derived.lambda_sigma;
-    const auto cells = cells_json(fields.cells, lambda), centres = flow_centres_json(fields.flow_centres, lambda);
-    summary.update({{"u_max", fields.u_max}, {"u_max_err", fields.u_max_err},
-                    {"mean_abs_vorticity", fields.mean_abs_vorticity},
-                    {"mean_abs_vorticity_err", fields.mean_abs_vorticity_err},
-                    {"n_cells", fields.cells.size()}, {"cells", cells},
-                    {"n_flow_centers", fields.flow_centres.size()}, {"flow_centers", centres},
-                    {"steady_state", fields.steady_state}, {"T_min", fields.T_min}, {"T_max", fields.T_max},
-                    {"correlation_time", fields.correlation_time}, {"blocks", fields.blocks},
-                    {"snapshots_per_block", fields.snapshots_per_block},
-                    {"error_bars_reliable", fields.error_bars_reliable},
-                    {"positions_unit", "lambda"}});
-    if (!fields.steady_state)
-      fmt::print(stderr, "zerog simulate: WARNING: the kinetic energy drifts between the two halves of the "
-                         "sample: the fields were not sampled in a steady state; lengthen particles.warmup\n");
-    if (!fields.error_bars_reliable)
-      fmt::print(stderr, "zerog simulate: warning: only {} blocks of two correlation times ({:.4g} tau): "
-                         "the error bars are rough; lengthen particles.sample\n", fields.blocks, fields.correlation_time);
+    summary.update(field_summary(fields, c.derived.lambda_sigma));
+    warn_about(fields, "particles.warmup", "particles.sample");
   } else {
     fmt::print(stderr, "zerog simulate: warning: {} snapshots are too few for fields (need {}); no fields.h5\n",
                sampler.snapshots(), 2 * FieldSampler::kMinBlocks);
   }
+  if (options.keep_sampler) {
+    write_atomically(options.out / kSamplerFile, [&](const fs::path& temporary) {
+      std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
+      write_raw(out, interval);
+      sampler.save(out);
+      out.flush();
+      if (!out) throw RuntimeFailure(fmt::format("{}: cannot write the sampler state", (options.out / kSamplerFile).string()));
+    });
+  }
   write_json_atomically(options.out / "summary.json", summary);
   std::error_code ignored;
   fs::remove(checkpoint, ignored);
+  return summary;
+}
+
+Case replica_case(const Case& c, int replica) {
+  Case r = c;
+  r.particles.seed = c.particles.seed + static_cast<std::uint64_t>(replica);
+  r.parameters["particles"]["seed"] = r.particles.seed;
+  return r;
+}
+
+fs::path replica_folder(const fs::path& out, int replica) { return out / fmt::format("replica-{}", replica); }
+
+namespace {
+
+bool replica_finished(const fs::path& folder) {
+  std::error_code ec;
+  return fs::exists(folder / "summary.json", ec) && fs::exists(folder / kSamplerFile, ec);
+}
+
+}  // namespace
+
+void run_replicas(const Case& c, int replicas, const RunOptions& options, int rank, int ranks, int offset) {
+  if (replicas < 1) throw InputError(fmt::format("--replicas {}: accepted 1 or more", replicas));
+  prepare_output_folder(options.out, options.overwrite);
+  for (int r = 0; r < replicas; ++r) {
+    if ((offset + r) % ranks != rank) continue;
+    const fs::path folder = replica_folder(options.out, r);
+    if (!options.overwrite && replica_finished(folder)) {
+      if (resume_key(read_json(folder / "summary.json")["parameters"]) != resume_key(replica_case(c, r).parameters))
+        throw InputError(fmt::format("--out {}: holds a run of a different case; use another folder or --overwrite "
+                                     "to start afresh", folder.string()));
+      continue;
+    }
+    RunOptions o = options;
+    o.out = folder;
+    o.keep_sampler = true;
+    std::error_code ec;
+    o.overwrite = options.overwrite || fs::exists(folder / "summary.json", ec);  // finished without its sampler: redo
+    if (options.progress) fmt::print(stderr, "zerog simulate: replica {} of {} (seed {})\n", r, replicas, c.particles.seed + r);
+    run_simulation(replica_case(c, r), o);
+  }
+}
+
+nlohmann::json combine_replicas(const Case& c, int replicas, const RunOptions& options) {
+  const FieldGrid grid{c.particles.grid[0], c.particles.grid[1], c.derived.L_sigma, c.derived.L_sigma,
+                       c.derived.lambda_sigma};
+  std::vector<FieldSampler> samplers;
+  nlohmann::json per_replica = nlohmann::json::array();
+  double interval = 0, wall_seconds = 0;
+  std::uint64_t collisions = 0;
+  nlohmann::json N;
+  for (int r = 0; r < replicas; ++r) {
+    const fs::path folder = replica_folder(options.out, r);
+    if (!replica_finished(folder))
+      throw RuntimeFailure(fmt::format("replica {} is not finished ({}): run the same command to finish it", r, folder.string()));
+    const auto s = read_json(folder / "summary.json");
+    std::ifstream in(folder / kSamplerFile, std::ios::binary);
+    double replica_interval = 0;
+    in.read(reinterpret_cast<char*>(&replica_interval), sizeof replica_interval);
+    samplers.emplace_back(grid);
+    try {
+      if (!in) throw RuntimeFailure("truncated");
+      samplers.back().load(in);
+    } catch (const RuntimeFailure&) {
+      throw RuntimeFailure(fmt::format("{}: the sampler state is truncated or damaged; rerun with --overwrite to "
+                                       "start afresh", (folder / kSamplerFile).string()));
+    }
+    if (r > 0 && replica_interval != interval)
+      throw RuntimeFailure(fmt::format("replica {} was sampled at another interval than replica 0", r));
+    interval = replica_interval;
+    N = s["N"];
+    collisions += s["collisions"].get<std::uint64_t>();
+    wall_seconds += s["wall_seconds"].get<double>();
+    // The replica's own figures, from its sampler (so that they follow the present definitions).
+    const FieldResult own = samplers.back().finish(replica_interval, nlohmann::json::object());
+    nlohmann::json entry = {{"replica", r}, {"seed", s["seed"]}, {"collisions", s["collisions"]},
+                            {"sim_time", s["sim_time"]}, {"wall_seconds", s["wall_seconds"]},
+                            {"u_max", own.u_max}, {"u_max_err", own.u_max_err},
+                            {"amplitudes", amplitudes_json(own.amplitudes)}, {"n_cells", own.cells.size()},
+                            {"steady_state", own.steady_state}, {"error_bars_reliable", own.error_bars_reliable}};
+    per_replica.push_back(entry);
+  }
+  std::vector<const FieldSampler*> runs;
+  for (const auto& sampler : samplers) runs.push_back(&sampler);
+  nlohmann::json field_parameters = c.parameters;
+  field_parameters["sampling"] = {{"interval", interval}, {"replicas", replicas}};
+  const FieldResult fields = FieldSampler::finish(runs, interval, field_parameters);
+  // The replicas are independent: the spread of their amplitudes, divided by sqrt(K), is a
+  // second estimate of the combined error bar, beside the jackknife's.
+  nlohmann::json spread = nlohmann::json::array();
+  for (std::size_t a = 0; a < fields.amplitudes.size(); ++a) {
+    std::vector<double> values;
+    for (const auto& entry : per_replica) values.push_back(entry["amplitudes"][a]["value"].get<double>());
+    double mean = 0, variance = 0;
+    for (double v : values) mean += v / values.size();
+    for (double v : values) variance += (v - mean) * (v - mean);
+    const double error = values.size() > 1 ? std::sqrt(variance / (values.size() - 1) / values.size()) : std::nan("");
+    spread.push_back({{"name", fields.amplitudes[a].name}, {"mean_of_replicas", mean}, {"error_from_spread", error},
+                      {"jackknife_error", fields.amplitudes[a].error}});
+  }
+  nlohmann::json summary = {{"command", "simulate"}, {"zerog_version", version()}, {"parameters", c.parameters},
+                            {"replicas", replicas}, {"N", N},
+                            {"L_sigma", c.derived.L_sigma}, {"lambda_sigma", c.derived.lambda_sigma},
+                            {"packing_fraction", c.derived.packing_fraction}, {"seed", c.particles.seed},
+                            {"collisions", collisions}, {"wall_seconds", wall_seconds},
+                            {"collisions_per_second", collisions / std::max(wall_seconds, 1e-9)},
+                            {"sample_interval", interval}, {"snapshots", fields.snapshots},
+                            {"replica_runs", per_replica}, {"amplitude_spread", spread}};
+  summary.update(field_summary(fields, c.derived.lambda_sigma));
+  warn_about(fields, "particles.warmup", "particles.sample");
+  write_field_file(options.out / "fields.h5", fields.fields);
+  write_json_atomically(options.out / "summary.json", summary);
   return summary;
 }
 

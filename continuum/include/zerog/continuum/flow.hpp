@@ -47,6 +47,7 @@ struct FlowDiagnostics {
   std::vector<FlowCentre> flow_centres;
   double T_min = 0, T_max = 0, T_center = 0;
   double normal_stress_difference_bulk = 0;
+  std::vector<PatternAmplitude> amplitudes;  ///< of flow_patterns() (no error: noise-free)
 };
 inline constexpr double kContinuumResolution = 0.01;
 FlowDiagnostics flow_diagnostics(const FieldSet& fields);

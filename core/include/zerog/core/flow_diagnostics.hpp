@@ -3,6 +3,7 @@
 // vorticity, the stream function of the mass flux, convective cells (extrema of the
 // stream function that stand out of the noise) and flow centres (its saddle points
 // between cells). Coordinates are cell centres in sigma.
+#include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -49,6 +50,35 @@ std::vector<FlowCentre> find_flow_centres(const FieldGrid& grid, const std::vect
                                           const std::vector<double>& psi_err,
                                           const std::vector<ConvectionCell>& cells,
                                           double false_alarm = 0.01);
+
+/// A D2-symmetric roll pattern: the stream function sin(m pi x/L) sin(n pi y/L) of the
+/// sine basis (psi = 0 on the walls), m cells across and n up, alternating in sense.
+struct FlowPattern {
+  const char* name;
+  int m, n;
+};
+
+/// The patterns every summary reports: "four_cell" (m = n = 2, the large box) and
+/// "eight_cell" (m = 4, n = 2, the small box).
+const std::vector<FlowPattern>& flow_patterns();
+
+/// The amplitude of a pattern in the velocity field: the least-squares coefficient A of
+/// u ~ A U_p over the bins, where U_p is the pattern's velocity (curl of its stream
+/// function, averaged over each bin as the bins' velocities are) scaled to a largest speed
+/// of 1 in the box. A is a
+/// speed (the units of u), linear in u, so a noise-only field gives zero on average; it is
+/// positive when the pattern's lower-left cell turns clockwise (the particles' sense in the
+/// reference cases). Bins with a non-finite velocity are left out.
+double pattern_amplitude(const FieldGrid& grid, const FlowPattern& pattern, const std::vector<double>& ux,
+                         const std::vector<double>& uy);
+
+struct PatternAmplitude {
+  std::string name;
+  double value = 0, error = 0;  ///< error: NaN when unknown
+};
+
+/// [{name, value, error}], as in summary.json.
+nlohmann::json amplitudes_json(const std::vector<PatternAmplitude>& amplitudes);
 
 /// Cells as {x, y, sign, significance} and flow centres as {x, y}, positions in units of
 /// `length_sigma` (the summaries use lambda).

@@ -12,8 +12,15 @@
 //   alpha = [1.0, 0.9]
 //   alpha_w = [1.0, 0.7, 0.4]
 //   replicas = 1                             # seeds: the case's seed + replica
+//   warmup_time = 1.5e5                      # optional: run lengths in tau for every point
+//   sample_time = 7.5e5                      # (they replace the case's warmup and sample)
+//   fit_above = 0.7                          # optional: the amplitude fits use alpha_w >= this
+//   [[region]]                               # optional, repeatable: other lengths for the
+//   alpha = [0.5, 0.75]                      # points in these ranges (the last region that
+//   alpha_w = [0, 1]                         # holds a point wins)
+//   sample_time = 3e6
 //   [set]                                    # overrides for every point
-//   "particles.sample" = 2000
+//   "particles.grid" = [16, 16]
 // The noise baseline alpha = alpha_w = 1 of each box is added when the grid lacks it.
 //
 // Onset criterion: a point is convective when its run finds at least one convective cell,
@@ -22,6 +29,12 @@
 // equilibrium, never is. alpha_w^th(alpha) lies between the top of the run of convective
 // alpha_w that starts at the lowest one swept and the next higher alpha_w swept; convective
 // points above that are listed as isolated (false alarms are expected: 1 % a point).
+//
+// Amplitudes: per (L, alpha) and pattern, the replicas' amplitudes averaged (weighted by
+// their errors) and both forms of zerog onset fitted along alpha_w; `amplitude_fits` gives
+// the verdict, and a threshold only where the data support a bifurcation. Points whose
+// kinetic energy drifts, or whose error bars rest on too few blocks, are listed in
+// `not_steady` with the reason.
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -35,7 +48,8 @@ namespace zerog::coupling {
 struct SweepPoint {
   double L_over_lambda = 0, alpha = 1, alpha_w = 1;
   int replica = 0;
-  std::string name;  ///< folder name under points/
+  std::string name;               ///< folder name under points/
+  std::vector<Override> lengths;  ///< run lengths in time from the sweep file, if any
 };
 
 struct SweepPlan {
@@ -44,6 +58,7 @@ struct SweepPlan {
   std::vector<Override> overrides;
   std::vector<SweepPoint> points;
   std::uint64_t base_seed = 1;
+  double fit_min = 0.7;  ///< the amplitude fits use the points with alpha_w >= fit_min
 };
 
 SweepPlan load_sweep(const std::filesystem::path& file);

@@ -30,12 +30,13 @@ struct FieldResult {
   double correlation_time = 0;
   int snapshots = 0, blocks = 0, snapshots_per_block = 0;
   bool error_bars_reliable = false;  ///< at least kMinBlocks blocks of two correlation times
-  bool steady_state = false;         ///< the two halves of the run agree within error
+  bool steady_state = false;         ///< the two halves of the run (of every run) agree within error
   double u_max = 0, u_max_err = 0;
   double mean_abs_vorticity = 0, mean_abs_vorticity_err = 0;
   double T_min = 0, T_max = 0;
   std::vector<ConvectionCell> cells;
   std::vector<FlowCentre> flow_centres;
+  std::vector<PatternAmplitude> amplitudes;  ///< of flow_patterns(), with jackknife errors
 };
 
 class FieldSampler {
@@ -52,11 +53,24 @@ class FieldSampler {
 
   int snapshots() const { return snapshots_; }
   FieldResult finish(double interval, const nlohmann::json& parameters) const;
+  /// Fields of independent runs of one case (replicas, each sampled at `interval`): every
+  /// run is cut into its own blocks as `finish` does, and the jackknife runs over the
+  /// blocks of all; steady and reliable only if every run is.
+  static FieldResult finish(const std::vector<const FieldSampler*>& runs, double interval,
+                            const nlohmann::json& parameters);
 
   void save(std::ostream& out) const;
   void load(std::istream& in);
 
  private:
+  struct RunBlocks {
+    std::vector<std::vector<double>> sums;  ///< moment sums of each block
+    std::vector<double> snapshots;          ///< snapshots in each block
+    double correlation_time = 0;
+    int snapshots_per_block = 0;
+    bool reliable = false, steady = false;
+  };
+  RunBlocks blocks(double interval) const;
   void accumulate(const Vec& r, const Vec& v);
   void close_snapshot();
 

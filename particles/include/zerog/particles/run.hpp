@@ -13,11 +13,32 @@ struct RunOptions {
   std::filesystem::path out;
   bool overwrite = false;  ///< start afresh over a finished run or a foreign checkpoint
   bool progress = true;    ///< progress lines on stderr for runs longer than a few seconds
+  bool keep_sampler = false;  ///< keep the final sampler state (sampler.bin), for combining replicas
 };
 
 /// Runs (or resumes) the case into `options.out` and returns the summary it wrote.
 /// Throws InputError for a bad request, RuntimeFailure on failure or interruption (after
 /// writing a checkpoint that the same command resumes).
 nlohmann::json run_simulation(const Case& c, const RunOptions& options);
+
+}  // namespace zerog::particles
+
+namespace zerog::particles {
+
+/// Replica r of a case: the same case with seed + r.
+Case replica_case(const Case& c, int replica);
+
+/// The folder of replica r under a replicated run's folder: out/replica-r.
+std::filesystem::path replica_folder(const std::filesystem::path& out, int replica);
+
+/// Runs (or resumes) the replicas r < replicas with (offset + r) % ranks == rank that are not
+/// finished, each into replica_folder(options.out, r) with its sampler state kept (`offset`
+/// spreads the replicas of several cases evenly over the ranks).
+void run_replicas(const Case& c, int replicas, const RunOptions& options, int rank, int ranks, int offset = 0);
+
+/// Combines the finished replicas into options.out/fields.h5 and summary.json: the fields of
+/// all the replicas' snapshots with a jackknife over all their blocks, each replica's own
+/// figures, and the spread of the amplitudes between replicas beside their error bars.
+nlohmann::json combine_replicas(const Case& c, int replicas, const RunOptions& options);
 
 }  // namespace zerog::particles

@@ -1,0 +1,79 @@
+#pragma once
+// The particle onset as an amplitude curve: the pattern amplitudes A(alpha_w) of one case
+// along alpha_w (each point a replicated run, spread over MPI ranks, resumable), and a fit
+// of the two forms that tell a flow driven directly by the sidewall loss from a bifurcation
+// (docs/onset.md):
+//   thresholdless  A = c (1 - alpha_w^2)^beta                       (beta free, > 0)
+//   bifurcation    A = c (alpha_w^th - alpha_w)^(1/2) below alpha_w^th, 0 above
+// both weighted by the measured error bars, over the points with alpha_w >= fit_min.
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "zerog/core/case.hpp"
+
+namespace zerog::coupling {
+
+struct AmplitudeData {
+  std::vector<double> alpha_w, value, error;  ///< error > 0
+};
+
+struct FormFit {
+  std::string form;           ///< "thresholdless" or "bifurcation"
+  double c = 0;               ///< prefactor
+  double shape = 0;           ///< beta (thresholdless) or alpha_w^th (bifurcation)
+  double shape_low = 0, shape_high = 0;  ///< where chi^2 rises by at most 4 above its minimum
+  double chi2 = 0;
+  int dof = 0;
+  double p_value = 0;         ///< of chi^2 with dof degrees of freedom
+};
+
+FormFit fit_thresholdless(const AmplitudeData& data);
+FormFit fit_bifurcation(const AmplitudeData& data);
+
+struct FormVerdict {
+  std::string verdict;  ///< "threshold", "no threshold" or "undecided"
+  std::string reason;
+};
+
+/// Which form the data support:
+/// Both need a flow: some amplitude of the fit range above 3 error bars. Then
+/// - "threshold": the bifurcation fits (p >= 0.01), no worse than the thresholdless form, and
+///   its alpha_w^th interval lies below 1 (the points above it are consistent with A = 0);
+/// - "no threshold": the thresholdless form fits (p >= 0.01) and the bifurcation fails
+///   (p < 0.01) or its alpha_w^th interval reaches 1;
+/// - "undecided" otherwise, with the reason.
+FormVerdict choose_form(const AmplitudeData& data, const FormFit& thresholdless, const FormFit& bifurcation);
+
+/// Both fits and the verdict for the points of `data` with alpha_w >= fit_min, as JSON
+/// ({points, thresholdless, bifurcation, verdict, reason}; with fewer than 3 such points,
+/// verdict "undecided" and no fits).
+nlohmann::json fit_amplitude_curve(const AmplitudeData& data, double fit_min);
+
+/// P(chi^2_dof > chi2), the regularised upper incomplete gamma function Q(dof/2, chi2/2).
+double chi2_survival(double chi2, int dof);
+
+struct OnsetPlan {
+  std::string case_file;
+  std::vector<Override> overrides;
+  std::vector<double> alpha_w;  ///< distinct, in [0, 1]
+  int replicas = 2;
+  double fit_min = 0.7;         ///< the fits use the points with alpha_w >= fit_min
+};
+
+/// The case of the point at alpha_w.
+Case onset_point_case(const OnsetPlan& plan, double alpha_w);
+std::filesystem::path onset_point_folder(const std::filesystem::path& out, double alpha_w);
+
+/// Runs this rank's share of every point's replicas (replica r of point k on rank
+/// (k * replicas + r) % ranks); finished replicas are kept, killed ones resume.
+void run_onset_points(const OnsetPlan& plan, const std::filesystem::path& out, bool overwrite, int rank, int ranks,
+                      bool progress);
+
+/// Combines each point's replicas, fits both forms for each pattern and writes
+/// out/onset.json and out/onset.md; returns the JSON.
+nlohmann::json aggregate_onset(const OnsetPlan& plan, const std::filesystem::path& out);
+
+}  // namespace zerog::coupling

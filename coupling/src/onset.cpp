@@ -1,0 +1,282 @@
+#include "zerog/coupling/onset.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <optional>
+#include <sstream>
+#include <tuple>
+
+#include <fmt/format.h>
+
+#include "zerog/core/errors.hpp"
+#include "zerog/core/flow_diagnostics.hpp"
+#include "zerog/core/output.hpp"
+#include "zerog/core/version.hpp"
+#include "zerog/particles/run.hpp"
+
+namespace zerog::coupling {
+namespace fs = std::filesystem;
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kDeltaChi2 = 4.0;     // the shape intervals: chi^2 within 4 of its minimum
+constexpr double kAcceptable = 0.01;   // a fit with p below this is rejected
+constexpr const char* kFailedFile = "failed.json";
+
+/// chi^2 and the best c of A = c g(alpha_w) (linear in c) for one shape.
+std::pair<double, double> linear_fit(const AmplitudeData& d, const std::function<double(double)>& g) {
+  double gg = 0, ga = 0;
+  for (std::size_t k = 0; k < d.value.size(); ++k) {
+    const double w = 1 / (d.error[k] * d.error[k]), gk = g(d.alpha_w[k]);
+    gg += w * gk * gk, ga += w * gk * d.value[k];
+  }
+  const double c = gg > 0 ? ga / gg : 0.0;
+  double chi2 = 0;
+  for (std::size_t k = 0; k < d.value.size(); ++k) {
+    const double r = (d.value[k] - c * g(d.alpha_w[k])) / d.error[k];
+    chi2 += r * r;
+  }
+  return {chi2, c};
+}
+
+/// Minimises chi^2 over a shape parameter on a grid (then keeps the grid's interval where
+/// chi^2 is within kDeltaChi2 of the minimum): robust for the flat, one-dimensional
+/// profiles these two-parameter forms have.
+FormFit profile_fit(const AmplitudeData& d, const std::string& form, const std::vector<double>& shapes,
+                    const std::function<double(double, double)>& g) {
+  if (d.value.size() < 3) throw InputError(fmt::format("the {} fit needs at least 3 points with error bars", form));
+  std::vector<double> chi2(shapes.size()), c(shapes.size());
+  for (std::size_t s = 0; s < shapes.size(); ++s)
+    std::tie(chi2[s], c[s]) = linear_fit(d, [&](double x) { return g(x, shapes[s]); });
+  const auto best = static_cast<std::size_t>(std::min_element(chi2.begin(), chi2.end()) - chi2.begin());
+  FormFit f;
+  f.form = form, f.c = c[best], f.shape = shapes[best], f.chi2 = chi2[best];
+  f.shape_low = f.shape_high = f.shape;
+  for (std::size_t s = 0; s < shapes.size(); ++s)
+    if (chi2[s] <= chi2[best] + kDeltaChi2) f.shape_low = std::min(f.shape_low, shapes[s]), f.shape_high = std::max(f.shape_high, shapes[s]);
+  f.dof = static_cast<int>(d.value.size()) - 2;
+  f.p_value = chi2_survival(f.chi2, f.dof);
+  return f;
+}
+
+nlohmann::json fit_json(const FormFit& f) {
+  const char* shape = f.form == "thresholdless" ? "beta" : "alpha_w_th";
+  return {{"form", f.form}, {"c", f.c}, {shape, f.shape}, {std::string(shape) + "_low", f.shape_low},
+          {std::string(shape) + "_high", f.shape_high}, {"chi2", f.chi2}, {"dof", f.dof}, {"p_value", f.p_value}};
+}
+
+}  // namespace
+
+double chi2_survival(double chi2, int dof) {
+  if (dof <= 0) return kNaN;
+  const double a = 0.5 * dof, x = 0.5 * chi2;
+  if (x <= 0) return 1.0;
+  const double log_prefactor = a * std::log(x) - x - std::lgamma(a);
+  if (x < a + 1) {  // series for P(a, x)
+    double term = 1 / a, sum = term;
+    for (int n = 1; n < 1000 && std::abs(term) > 1e-16 * std::abs(sum); ++n) term *= x / (a + n), sum += term;
+    return std::clamp(1 - sum * std::exp(log_prefactor), 0.0, 1.0);
+  }
+  // Continued fraction for Q(a, x) (modified Lentz).
+  const double tiny = 1e-300;
+  double b = x + 1 - a, cf = 1 / tiny, d = 1 / b, h = d;
+  for (int n = 1; n < 1000; ++n) {
+    const double an = -n * (n - a);
+    b += 2;
+    d = an * d + b;
+    if (std::abs(d) < tiny) d = tiny;
+    cf = b + an / cf;
+    if (std::abs(cf) < tiny) cf = tiny;
+    d = 1 / d;
+    const double step = d * cf;
+    h *= step;
+    if (std::abs(step - 1) < 1e-16) break;
+  }
+  return std::clamp(std::exp(log_prefactor) * h, 0.0, 1.0);
+}
+
+FormFit fit_thresholdless(const AmplitudeData& d) {
+  std::vector<double> betas;
+  for (int k = 0; k <= 2000; ++k) betas.push_back(0.05 * std::pow(100.0, k / 2000.0));  // 0.05 ... 5
+  return profile_fit(d, "thresholdless", betas, [](double x, double beta) { return std::pow(std::max(0.0, 1 - x * x), beta); });
+}
+
+FormFit fit_bifurcation(const AmplitudeData& d) {
+  const double low = *std::min_element(d.alpha_w.begin(), d.alpha_w.end());
+  std::vector<double> thresholds;
+  for (int k = 0; k <= 4000; ++k) thresholds.push_back(low + (1 - low) * k / 4000.0);
+  return profile_fit(d, "bifurcation", thresholds, [](double x, double th) { return std::sqrt(std::max(0.0, th - x)); });
+}
+
+FormVerdict choose_form(const AmplitudeData& d, const FormFit& thresholdless, const FormFit& bifurcation) {
+  // Is there a flow at all: the most significant point of the fit range, above 3 error bars.
+  std::size_t strongest = 0;
+  for (std::size_t k = 1; k < d.alpha_w.size(); ++k)
+    if (std::abs(d.value[k]) / d.error[k] > std::abs(d.value[strongest]) / d.error[strongest]) strongest = k;
+  const bool resolved = std::abs(d.value[strongest]) > 3 * d.error[strongest];
+  const bool interval_reaches_1 = bifurcation.shape_high >= 1 - 1e-12;
+  if (resolved && bifurcation.p_value >= kAcceptable && bifurcation.chi2 <= thresholdless.chi2 && !interval_reaches_1)
+    return {"threshold", fmt::format("the bifurcation fits (chi2 {:.3g} for {} dof, p = {:.3g}; thresholdless chi2 "
+                                     "{:.3g}) and alpha_w_th = {:.4g} [{:.4g}, {:.4g}] lies below 1",
+                                     bifurcation.chi2, bifurcation.dof, bifurcation.p_value, thresholdless.chi2,
+                                     bifurcation.shape, bifurcation.shape_low, bifurcation.shape_high)};
+  const bool bifurcation_rejected = bifurcation.p_value < kAcceptable;
+  if (thresholdless.p_value >= kAcceptable && resolved && (interval_reaches_1 || bifurcation_rejected))
+    return {"no threshold",
+            fmt::format("the thresholdless form fits (chi2 {:.3g} for {} dof, p = {:.3g}, beta = {:.3g} [{:.3g}, {:.3g}]), "
+                        "{}; the flow is resolved (A = {:.3g} +- {:.2g} at alpha_w = {:g})",
+                        thresholdless.chi2, thresholdless.dof, thresholdless.p_value, thresholdless.shape,
+                        thresholdless.shape_low, thresholdless.shape_high,
+                        bifurcation_rejected ? fmt::format("the bifurcation fails (chi2 {:.3g}, p = {:.3g})", bifurcation.chi2,
+                                                           bifurcation.p_value)
+                                             : fmt::format("a threshold cannot be told from alpha_w = 1 (interval [{:.4g}, 1])",
+                                                           bifurcation.shape_low),
+                        d.value[strongest], d.error[strongest], d.alpha_w[strongest])};
+  std::vector<std::string> why;
+  if (thresholdless.p_value < kAcceptable) why.push_back(fmt::format("the thresholdless form fails (p = {:.3g})", thresholdless.p_value));
+  if (bifurcation.p_value < kAcceptable) why.push_back(fmt::format("the bifurcation fails (p = {:.3g})", bifurcation.p_value));
+  if (!resolved) why.push_back("no amplitude of the fit range exceeds 3 error bars");
+  if (!interval_reaches_1 && bifurcation.chi2 > thresholdless.chi2)
+    why.push_back("the bifurcation's alpha_w_th lies below 1 but it fits worse than the thresholdless form");
+  if (why.empty()) why.push_back("neither form is preferred");
+  std::string reason = why.front();
+  for (std::size_t k = 1; k < why.size(); ++k) reason += "; " + why[k];
+  return {"undecided", reason};
+}
+
+nlohmann::json fit_amplitude_curve(const AmplitudeData& all, double fit_min) {
+  AmplitudeData d;
+  for (std::size_t k = 0; k < all.alpha_w.size(); ++k)
+    if (all.alpha_w[k] >= fit_min && std::isfinite(all.value[k]) && std::isfinite(all.error[k]) && all.error[k] > 0)
+      d.alpha_w.push_back(all.alpha_w[k]), d.value.push_back(all.value[k]), d.error.push_back(all.error[k]);
+  nlohmann::json entry = {{"points", d.alpha_w.size()}, {"fit_min", fit_min}};
+  if (d.alpha_w.size() < 3) {
+    entry["verdict"] = "undecided";
+    entry["reason"] = fmt::format("{} points with error bars at alpha_w >= {:g}: a fit needs 3", d.alpha_w.size(), fit_min);
+    return entry;
+  }
+  const FormFit t = fit_thresholdless(d), b = fit_bifurcation(d);
+  const FormVerdict v = choose_form(d, t, b);
+  entry.update({{"thresholdless", fit_json(t)}, {"bifurcation", fit_json(b)}, {"verdict", v.verdict}, {"reason", v.reason}});
+  return entry;
+}
+
+Case onset_point_case(const OnsetPlan& plan, double alpha_w) {
+  auto overrides = plan.overrides;
+  overrides.push_back({"physics.alpha_w", fmt::format("{}", alpha_w)});
+  return load_case(plan.case_file, overrides);
+}
+
+fs::path onset_point_folder(const fs::path& out, double alpha_w) { return out / fmt::format("alphaw{:g}", alpha_w); }
+
+void run_onset_points(const OnsetPlan& plan, const fs::path& out, bool overwrite, int rank, int ranks, bool progress) {
+  for (std::size_t k = 0; k < plan.alpha_w.size(); ++k) {
+    const fs::path folder = onset_point_folder(out, plan.alpha_w[k]);
+    std::error_code ec;
+    if (overwrite) fs::remove(folder / kFailedFile, ec);
+    // Combined already, or failed (inelastic collapse, ...): reported, not rerun.
+    if (!overwrite && (fs::exists(folder / "summary.json", ec) || fs::exists(folder / kFailedFile, ec))) continue;
+    const Case c = onset_point_case(plan, plan.alpha_w[k]);
+    if (progress) fmt::print(stderr, "zerog onset: rank {}: alpha_w = {:g}\n", rank, plan.alpha_w[k]);
+    try {
+      particles::run_replicas(c, plan.replicas, {folder, overwrite, progress}, rank, ranks,
+                              static_cast<int>(k) * plan.replicas);
+    } catch (const RuntimeFailure& e) {
+      if (std::string(e.what()).find("interrupted by signal") != std::string::npos) throw;
+      write_json_atomically(folder / kFailedFile, {{"failure", e.what()}});
+      if (progress) fmt::print(stderr, "zerog onset: rank {}: alpha_w = {:g} failed: {}\n", rank, plan.alpha_w[k], e.what());
+    }
+  }
+}
+
+nlohmann::json aggregate_onset(const OnsetPlan& plan, const fs::path& out) {
+  const auto& patterns = flow_patterns();
+  std::vector<AmplitudeData> data(patterns.size());
+  nlohmann::json points = nlohmann::json::array();
+  for (double aw : plan.alpha_w) {
+    const fs::path folder = onset_point_folder(out, aw);
+    const Case c = onset_point_case(plan, aw);
+    std::error_code ec;
+    if (fs::exists(folder / kFailedFile, ec)) {
+      points.push_back({{"alpha_w", aw}, {"folder", folder.string()}, {"failure", read_json(folder / kFailedFile)["failure"]}});
+      continue;
+    }
+    const auto s = fs::exists(folder / "summary.json", ec) ? read_json(folder / "summary.json")
+                                                           : particles::combine_replicas(c, plan.replicas, {folder});
+    if (!s.contains("amplitudes"))
+      throw RuntimeFailure(fmt::format("{}: no fields (the sample phase is too short for error bars)", folder.string()));
+    nlohmann::json point = {{"alpha_w", aw}, {"folder", folder.string()}, {"amplitudes", s["amplitudes"]},
+                            {"u_max", s["u_max"]}, {"u_max_err", s["u_max_err"]},
+                            {"mean_abs_vorticity", s["mean_abs_vorticity"]},
+                            {"mean_abs_vorticity_err", s["mean_abs_vorticity_err"]}, {"n_cells", s["n_cells"]},
+                            {"n_flow_centers", s["n_flow_centers"]}, {"steady_state", s["steady_state"]},
+                            {"error_bars_reliable", s["error_bars_reliable"]}, {"collisions", s["collisions"]},
+                            {"wall_seconds", s["wall_seconds"]}, {"amplitude_spread", s.value("amplitude_spread", nlohmann::json())}};
+    for (std::size_t a = 0; a < patterns.size(); ++a) {
+      const auto& amplitude = s["amplitudes"][a];
+      const double value = amplitude["value"].get<double>();
+      const double error = amplitude["error"].is_number() ? amplitude["error"].get<double>() : kNaN;
+      point["amplitudes"][a]["min_detectable"] = 2 * error;
+      data[a].alpha_w.push_back(aw), data[a].value.push_back(value), data[a].error.push_back(error);
+    }
+    points.push_back(point);
+  }
+  nlohmann::json fits = nlohmann::json::array();
+  std::ostringstream md;
+  const Case base = onset_point_case(plan, plan.alpha_w.front());
+  md << fmt::format("# Amplitude curve: {} (L = {:g} lambda, alpha = {:g}), {} replicas a point\n\n", plan.case_file,
+                    base.derived.L_over_lambda, base.physics.alpha, plan.replicas);
+  md << "| alpha_w |";
+  for (const auto& p : patterns) md << " A " << p.name << " |";
+  md << " u_max | mean abs(vorticity) | cells | steady | collisions | wall s |\n|---|";
+  for (std::size_t a = 0; a < patterns.size(); ++a) md << "---|";
+  md << "---|---|---|---|---|---|\n";
+  for (const auto& p : points) {
+    md << fmt::format("| {:g} |", p["alpha_w"].get<double>());
+    if (p.contains("failure")) {
+      md << fmt::format(" failed: {} |\n", p["failure"].get<std::string>());
+      continue;
+    }
+    for (const auto& a : p["amplitudes"])
+      md << fmt::format(" {:.4g} ± {:.2g} |", a["value"].get<double>(), a["error"].is_number() ? a["error"].get<double>() : kNaN);
+    md << fmt::format(" {:.4g} ± {:.2g} | {:.4g} ± {:.2g} | {} | {} | {:.3g} | {:.0f} |\n", p["u_max"].get<double>(),
+                      p["u_max_err"].get<double>(), p["mean_abs_vorticity"].get<double>(),
+                      p["mean_abs_vorticity_err"].get<double>(), p["n_cells"].get<int>(),
+                      p["steady_state"].get<bool>() ? "yes" : "NO", p["collisions"].get<double>(),
+                      p["wall_seconds"].get<double>());
+  }
+  md << fmt::format("\nFits over alpha_w >= {:g} (intervals: chi2 within {:g} of its minimum):\n\n", plan.fit_min, kDeltaChi2);
+  md << "| pattern | thresholdless c, beta [interval] | chi2/dof, p | bifurcation c, alpha_w_th [interval] | chi2/dof, p | verdict |\n"
+        "|---|---|---|---|---|---|\n";
+  for (std::size_t a = 0; a < patterns.size(); ++a) {
+    nlohmann::json entry = fit_amplitude_curve(data[a], plan.fit_min);
+    entry["pattern"] = patterns[a].name;
+    if (!entry.contains("thresholdless")) {
+      md << fmt::format("| {} | - | - | - | - | undecided: {} |\n", patterns[a].name, entry["reason"].get<std::string>());
+    } else {
+      const auto& t = entry["thresholdless"];
+      const auto& b = entry["bifurcation"];
+      md << fmt::format("| {} | {:.4g}, {:.3g} [{:.3g}, {:.3g}] | {:.3g}/{}, {:.3g} | {:.4g}, {:.4g} [{:.4g}, {:.4g}] | {:.3g}/{}, {:.3g} | {}: {} |\n",
+                        patterns[a].name, t["c"].get<double>(), t["beta"].get<double>(), t["beta_low"].get<double>(),
+                        t["beta_high"].get<double>(), t["chi2"].get<double>(), t["dof"].get<int>(), t["p_value"].get<double>(),
+                        b["c"].get<double>(), b["alpha_w_th"].get<double>(), b["alpha_w_th_low"].get<double>(),
+                        b["alpha_w_th_high"].get<double>(), b["chi2"].get<double>(), b["dof"].get<int>(),
+                        b["p_value"].get<double>(), entry["verdict"].get<std::string>(), entry["reason"].get<std::string>());
+    }
+    fits.push_back(entry);
+  }
+  const nlohmann::json result = {
+      {"command", "onset"}, {"zerog_version", version()}, {"case", plan.case_file},
+      {"parameters", base.parameters}, {"L_over_lambda", base.derived.L_over_lambda}, {"alpha", base.physics.alpha},
+      {"replicas", plan.replicas}, {"fit_min", plan.fit_min},
+      {"forms", {{"thresholdless", "A = c (1 - alpha_w^2)^beta"},
+                 {"bifurcation", "A = c (alpha_w_th - alpha_w)^(1/2) below alpha_w_th, 0 above"}}},
+      {"points", points}, {"fits", fits}};
+  write_json_atomically(out / "onset.json", result);
+  write_text_atomically(out / "onset.md", md.str());
+  return result;
+}
+
+}  // namespace zerog::coupling

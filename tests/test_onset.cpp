@@ -1,0 +1,61 @@
+// The amplitude-curve fits: the chi^2 tail against tabulated values, and each form told
+// from the other on synthetic curves made with it.
+#include <cmath>
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "zerog/coupling/onset.hpp"
+
+namespace {
+using namespace zerog::coupling;
+
+TEST(Chi2Survival, MatchesTabulatedQuantiles) {
+  // Upper 5 % and 1 % points of chi^2 (Abramowitz & Stegun, table 26.8).
+  EXPECT_NEAR(chi2_survival(3.841, 1), 0.05, 1e-4);
+  EXPECT_NEAR(chi2_survival(9.210, 2), 0.01, 1e-4);
+  EXPECT_NEAR(chi2_survival(18.307, 10), 0.05, 1e-4);
+  EXPECT_NEAR(chi2_survival(2.0, 2), std::exp(-1.0), 1e-12);  // dof 2: exp(-chi2/2)
+  EXPECT_EQ(chi2_survival(0.0, 3), 1.0);
+}
+
+const std::vector<double> kAlphaW = {1, 0.98, 0.95, 0.9, 0.85, 0.8, 0.7};
+
+AmplitudeData synthetic(const std::function<double(double)>& truth, double noise, unsigned seed) {
+  std::mt19937_64 generator(seed);
+  std::normal_distribution<double> normal;
+  AmplitudeData d;
+  for (double x : kAlphaW) d.alpha_w.push_back(x), d.value.push_back(truth(x) + noise * normal(generator)), d.error.push_back(noise);
+  return d;
+}
+
+TEST(FormFit, ABifurcationIsFoundWithItsThreshold) {
+  for (unsigned seed = 1; seed <= 5; ++seed) {
+    const auto d = synthetic([](double x) { return 0.02 * std::sqrt(std::max(0.0, 0.9 - x)); }, 2e-4, seed);
+    const auto t = fit_thresholdless(d), b = fit_bifurcation(d);
+    const auto v = choose_form(d, t, b);
+    EXPECT_EQ(v.verdict, "threshold") << "seed " << seed << ": " << v.reason;
+    EXPECT_LE(b.shape_low, 0.9);
+    EXPECT_GE(b.shape_high, 0.9);
+    EXPECT_LT(b.shape_high, 1.0);
+  }
+}
+
+TEST(FormFit, AFlowDrivenByTheLossHasNoThreshold) {
+  for (unsigned seed = 1; seed <= 5; ++seed) {
+    const auto d = synthetic([](double x) { return 0.03 * (1 - x * x); }, 2e-4, seed);
+    const auto t = fit_thresholdless(d), b = fit_bifurcation(d);
+    const auto v = choose_form(d, t, b);
+    EXPECT_EQ(v.verdict, "no threshold") << "seed " << seed << ": " << v.reason;
+    EXPECT_LE(t.shape_low, 1.0);
+    EXPECT_GE(t.shape_high, 1.0);
+  }
+}
+
+TEST(FormFit, NoiseAloneDecidesNothing) {
+  const auto d = synthetic([](double) { return 0.0; }, 2e-4, 7);
+  const auto v = choose_form(d, fit_thresholdless(d), fit_bifurcation(d));
+  EXPECT_EQ(v.verdict, "undecided") << v.reason;
+}
+
+}  // namespace
