@@ -110,6 +110,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"T_top", P + "alpha = 1\nT_top = -1\n", "", "physics.T_top = -1: out of range: accepted T_top > 0"},
         BadCase{"wall_kind", P + "alpha = 1\n[walls]\nx = \"sticky\"\n", "", "walls.x = \"sticky\": accepted \"thermal\", \"inelastic\", \"elastic\" or \"periodic\""},
         BadCase{"gravity_periodic", P + "alpha = 1\ngravity = 0.1\n[walls]\ny = \"periodic\"\n", "", "walls.y = \"periodic\": gravity"},
+        BadCase{"gravity_huge", P + "alpha = 1\n", "--set physics.gravity=1e30", "physics.gravity = 1e+30: out of range: accepted |gravity| <= 1 sigma/tau^2"},
         BadCase{"seed", P + "alpha = 1\n[particles]\nseed = -3\n", "", "particles.seed = -3: accepted an integer >= 0"},
         BadCase{"grid_zero", P + "alpha = 1\n[particles]\ngrid = [0, 4]\n", "", "particles.grid = [0, 4]: accepted [nx, ny]"},
         BadCase{"grid_one", P + "alpha = 1\n[continuum]\ngrid = [4]\n", "", "continuum.grid = [4]: accepted [nx, ny]"},
@@ -227,6 +228,17 @@ TEST(Simulate, KilledRunResumesToTheSameResult) {
   ASSERT_EQ(WEXITSTATUS(status), 1) << "the run finished before the signal: make it longer";
   ASSERT_TRUE(fs::exists(killed / "checkpoint.bin"));
   ASSERT_FALSE(fs::exists(killed / "summary.json"));
+
+  // A checkpoint cut short (a full disk, an interrupted copy) says so and how to start afresh.
+  const fs::path cut = fs::temp_directory_path() / "zerog_cli_cut";
+  fs::remove_all(cut);
+  fs::create_directories(cut);
+  fs::copy_file(killed / "checkpoint.bin", cut / "checkpoint.bin");
+  fs::resize_file(cut / "checkpoint.bin", fs::file_size(cut / "checkpoint.bin") - 1000);
+  const auto truncated = run("simulate --quiet " + path + " --out " + cut.string());
+  EXPECT_EQ(truncated.status, 1) << truncated.output;
+  EXPECT_NE(truncated.output.find("truncated or damaged"), std::string::npos) << truncated.output;
+  EXPECT_NE(truncated.output.find("--overwrite"), std::string::npos) << truncated.output;
 
   const auto r = run("simulate --quiet " + path + " --out " + out);
   ASSERT_EQ(r.status, 0) << r.output;

@@ -331,7 +331,13 @@ Case parse_case(std::string_view text, std::string source, const std::vector<Ove
   p.T_wall = physics.number_in("T_wall", 1, 0, true, 1e300, false, "T_wall > 0");
   p.T_bottom = physics.number_in("T_bottom", p.T_wall, 0, true, 1e300, false, "T_bottom > 0");
   p.T_top = physics.number_in("T_top", p.T_wall, 0, true, 1e300, false, "T_top > 0");
-  p.gravity = physics.number_in("gravity", 0, -1e300, false, 1e300, false, "a finite number");
+  // The engine follows parabolic flights between events: with a barometric height T/(m g)
+  // below a disk diameter the gas is a layer one disk thick whose wall events come faster
+  // than time can advance in double precision.
+  const double g_max = std::min({p.T_wall, p.T_bottom, p.T_top});
+  p.gravity = physics.number_in("gravity", 0, -g_max, false, g_max, false,
+                                fmt::format("|gravity| <= {:g} sigma/tau^2, a barometric height T/(m g) of at least "
+                                            "one disk diameter at the coldest wall", g_max));
   derive(c, physics);
 
   c.walls.x = walls.wall("x", WallKind::inelastic);

@@ -155,7 +155,9 @@ void write_doubles(std::ostream& out, const std::vector<double>& v) {
 void read_doubles(std::istream& in, std::vector<double>& v) {
   std::uint64_t n = 0;
   read_raw(in, n);
-  if (!in || n > (std::uint64_t{1} << 34)) throw RuntimeFailure("checkpoint: field sampler state is damaged");
+  if (!in || n > (std::uint64_t{1} << 34))
+    throw RuntimeFailure("the field sampler state is truncated or damaged (a full disk, an interrupted copy); rerun "
+                         "with --overwrite to start afresh");
   v.resize(n);
   in.read(reinterpret_cast<char*>(v.data()), static_cast<std::streamsize>(n * sizeof(double)));
 }
@@ -331,7 +333,10 @@ void FieldSampler::load(std::istream& in) {
   read_doubles(in, current_);
   read_doubles(in, blocks_);
   read_doubles(in, series_);
-  if (!in || current_.size() != grid_.cells() * kMoments) throw RuntimeFailure("checkpoint: field sampler state does not match the grid");
+  if (!in)
+    throw RuntimeFailure("the field sampler state ends early: the file is truncated or damaged (a full disk, an "
+                         "interrupted copy); rerun with --overwrite to start afresh");
+  if (current_.size() != grid_.cells() * kMoments) throw RuntimeFailure("checkpoint: field sampler state does not match the grid");
 }
 
 }  // namespace zerog::particles
