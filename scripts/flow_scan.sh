@@ -1,11 +1,12 @@
 #!/usr/bin/env bash
-# The flow strength of the continuum models beside the particles' over a finished sweep: for
-# point of SWEEP_DIR (zerog sweep of the sweep file's base case CASE), zerog flow with
-# Navier-Stokes (kinetic walls) and the 13-moment model at the point's alpha and alpha_w, then
-# one Markdown row per point with u_max, mean |vorticity| and the cells on the particle bins
-# (the particles' u_max and vorticity have a positive noise floor: see the alpha = alpha_w = 1
-# baseline).
-#   bash scripts/flow_scan.sh SWEEP_DIR CASE OUT [-- --set continuum.grid=[64,64] ...]
+# The flow strength of the continuum models beside the particles' over a finished sweep or
+# amplitude curve: for each point of DIR (zerog sweep or zerog onset of the case CASE), zerog
+# flow with Navier-Stokes (kinetic walls) and the 13-moment model at the point's alpha and
+# alpha_w, then one Markdown row per point: for a sweep u_max, mean |vorticity| and the cells
+# on the particle bins (the particles' u_max and vorticity have a positive noise floor: see
+# the alpha = alpha_w = 1 baseline); for an amplitude curve the pattern amplitudes on the
+# particle bins.
+#   bash scripts/flow_scan.sh DIR CASE OUT [-- --set continuum.grid=[64,64] ...]
 # MODELS=navier-stokes leaves the 13-moment model out (its column then reads "not run").
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -17,10 +18,14 @@ zerog=${ZEROG:-build/apps/zerog}
 models=${MODELS:-navier-stokes grad13}
 mkdir -p "$out"
 /usr/bin/python3 - "$sweep" > "$out/points.txt" <<'PY'
-import json, sys
-s = json.load(open(f"{sys.argv[1]}/sweep.json"))
-for p in s["points"]:
-    print(p["name"], p["alpha"], p["alpha_w"])
+import json, os, sys
+if os.path.exists(f"{sys.argv[1]}/onset.json"):
+    o = json.load(open(f"{sys.argv[1]}/onset.json"))
+    for p in o["points"]:
+        print(f"alphaw{p['alpha_w']:g}", o["alpha"], p["alpha_w"])
+else:
+    for p in json.load(open(f"{sys.argv[1]}/sweep.json"))["points"]:
+        print(p["name"], p["alpha"], p["alpha_w"])
 PY
 while read -r name alpha alpha_w; do
   for model in $models; do
@@ -33,6 +38,31 @@ done < "$out/points.txt"
 import json, os, sys
 import h5py, numpy as np
 sweep, out, models = sys.argv[1], sys.argv[2], sys.argv[3].split()
+if os.path.exists(f"{sweep}/onset.json"):
+    o = json.load(open(f"{sweep}/onset.json"))
+    def amplitudes(entries):
+        return {a["name"]: a for a in entries}
+    names = [f["pattern"] for f in o["fits"]]
+    print("| alpha | alpha_w | " + " | ".join(f"particles A {n} | NS A {n} | Grad13 A {n}" for n in names) + " |")
+    print("|---|---|" + "---|---|---|" * len(names))
+    for p in o["points"]:
+        row = f"| {o['alpha']:g} | {p['alpha_w']:g} |"
+        folder = f"alphaw{p['alpha_w']:g}"
+        continuum = {}
+        for model in ("navier-stokes", "grad13"):
+            f = f"{out}/{folder}/{model}/summary.json"
+            continuum[model] = amplitudes(json.load(open(f))["bins"]["amplitudes"]) if os.path.exists(f) else None
+        for n in names:
+            if "failure" in p:
+                row += " failed |"
+            else:
+                a = amplitudes(p["amplitudes"])[n]
+                row += f" {a['value']:.4f} ± {a['error']:.4f} |"
+            for model in ("navier-stokes", "grad13"):
+                c = continuum[model]
+                row += " not run |" if model not in models else (" failed |" if c is None else f" {c[n]['value']:.4f} |")
+        print(row)
+    sys.exit(0)
 s = json.load(open(f"{sweep}/sweep.json"))
 def continuum(name, model):
     folder = f"{out}/{name}/{model}"

@@ -13,7 +13,7 @@ With a particle run folder as a second argument (zerog plot DIR --particles RUN)
   sweep.json         ->  map_L<L>.png per box: the vorticity indicator over (alpha, alpha_w),
                          convective points, and the particle threshold alpha_w_th(alpha);
                          amplitude_<pattern>_L<L>.png: the pattern amplitude over (alpha,
-                         alpha_w), with alpha_w_th only where the fits support a bifurcation
+                         alpha_w), with alpha_w_th only where the fits find a threshold
   onset.json         ->  amplitude_curve.png: A(alpha_w) of each pattern with error bars and
                          both fitted forms (zerog onset)
   summary.json of `zerog compare SWEEP_DIR` -> the same maps with the Navier-Stokes threshold
@@ -296,12 +296,18 @@ def fitted_curves(ax, fit, color):
             label=rf"$c(1-\alpha_w^2)^\beta$, $\beta$ = {t['beta']:.2f}, p = {t['p_value']:.2g}")
     ax.plot(x, b["c"] * np.sqrt(np.maximum(0.0, b["alpha_w_th"] - x)), "--", color=color, lw=1,
             label=rf"$c(\alpha_w^{{th}}-\alpha_w)^{{1/2}}$, $\alpha_w^{{th}}$ = {b['alpha_w_th']:.3f}, p = {b['p_value']:.2g}")
+    if "power_threshold" in fit:
+        g = fit["power_threshold"]
+        ax.plot(x, g["c"] * np.maximum(0.0, g["alpha_w_th"] - x) ** g["gamma"], ":", color=color, lw=1.2,
+                label=rf"$c(\alpha_w^{{th}}-\alpha_w)^\gamma$, $\alpha_w^{{th}}$ = {g['alpha_w_th']:.3f} "
+                      rf"[{g['alpha_w_th_low']:.3f}, {g['alpha_w_th_high']:.3f}], $\gamma$ = {g['gamma']:.2f}, p = {g['p_value']:.2g}")
 
 
 def plot_onset(folder, onset):
+    """Left: A(alpha_w) over the whole range; right: the fit range with both fitted forms."""
     import numpy as np
 
-    fig, ax = plt.subplots(figsize=(7.2, 5.0))
+    fig, (whole, near) = plt.subplots(1, 2, figsize=(11.5, 4.8))
     colors = ["tab:blue", "tab:red", "tab:green", "tab:purple"]
     for k, fit in enumerate(onset["fits"]):
         name, color = fit["pattern"], colors[k % len(colors)]
@@ -310,17 +316,23 @@ def plot_onset(folder, onset):
         if not pts:
             continue
         x, v, e = (np.array(c, dtype=float) for c in zip(*pts))
-        ax.errorbar(x, v, yerr=e, fmt="o", color=color, ms=4, capsize=2, label=f"{name}: {fit['verdict']}")
-        fitted_curves(ax, fit, color)
+        whole.errorbar(x, v, yerr=e, fmt="o", color=color, ms=4, capsize=2, label=name)
+        fitted = x >= onset["fit_min"]
+        near.errorbar(x[fitted], v[fitted], yerr=e[fitted], fmt="o", color=color, ms=4, capsize=2,
+                      label=f"{name}: {fit['verdict']}")
+        fitted_curves(near, fit, color)
     failed = [p["alpha_w"] for p in onset["points"] if "failure" in p]
     if failed:
-        ax.plot(failed, [0.0] * len(failed), "x", color="k", ms=8, label="failed run")
-    ax.axhline(0, color="0.6", lw=0.8)
-    ax.set_xlabel(r"$\alpha_w$")
-    ax.set_ylabel(r"pattern amplitude A [$\sqrt{T_0/m}$]")
-    ax.set_title(f"L = {onset['L_over_lambda']:.4g} $\\lambda$, $\\alpha$ = {onset['alpha']:g}: "
-                 f"{onset['replicas']} replicas a point; fits over $\\alpha_w \\geq$ {onset['fit_min']:g}", fontsize=9)
-    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(0.0, -0.13), ncol=2)
+        whole.plot(failed, [0.0] * len(failed), "x", color="k", ms=8, label="failed run")
+    for ax in (whole, near):
+        ax.axhline(0, color="0.6", lw=0.8)
+        ax.set_xlabel(r"$\alpha_w$")
+        ax.set_ylabel(r"pattern amplitude A [$\sqrt{T_0/m}$]")
+    whole.legend(fontsize=8)
+    near.set_title(f"fit range $\\alpha_w \\geq$ {onset['fit_min']:g}", fontsize=9)
+    near.legend(fontsize=7, loc="upper left", bbox_to_anchor=(0.0, -0.13), ncol=1)
+    fig.suptitle(f"L = {onset['L_over_lambda']:.4g} $\\lambda$, $\\alpha$ = {onset['alpha']:g}: "
+                 f"{onset['replicas']} replicas a point", fontsize=10)
     save(fig, folder, "amplitude_curve.png")
 
 
@@ -343,12 +355,12 @@ def plot_amplitude_maps(folder, sweep):
             vmax = np.nanmax(np.abs(grid)) if np.isfinite(grid).any() else 1.0
             mesh = ax.pcolormesh(axis_edges(alphas), axis_edges(alpha_ws), grid, cmap="RdBu_r", vmin=-vmax, vmax=vmax)
             fig.colorbar(mesh, ax=ax, label=f"A {name} [sqrt(T0/m)]")
-            th = [(f["alpha"], f["bifurcation"]) for f in entries if f["verdict"] == "threshold"]
+            th = [(f["alpha"], f["power_threshold"]) for f in entries if f["verdict"] == "threshold"]
             if th:
                 ax.errorbar([a for a, _ in th], [b["alpha_w_th"] for _, b in th],
                             yerr=[[b["alpha_w_th"] - b["alpha_w_th_low"] for _, b in th],
                                   [b["alpha_w_th_high"] - b["alpha_w_th"] for _, b in th]],
-                            color="green", marker="s", capsize=3, label=r"bifurcation $\alpha_w^{th}$")
+                            color="green", marker="s", capsize=3, label=r"threshold $\alpha_w^{th}$ (amplitude fits)")
             none = [f["alpha"] for f in entries if f["verdict"] == "no threshold"]
             if none:
                 ax.plot(none, [1.0] * len(none), "v", color="k", mfc="none", ms=8, label="no threshold")

@@ -32,9 +32,11 @@ AmplitudeData synthetic(const std::function<double(double)>& truth, double noise
 TEST(FormFit, ABifurcationIsFoundWithItsThreshold) {
   for (unsigned seed = 1; seed <= 5; ++seed) {
     const auto d = synthetic([](double x) { return 0.02 * std::sqrt(std::max(0.0, 0.9 - x)); }, 2e-4, seed);
-    const auto t = fit_thresholdless(d), b = fit_bifurcation(d);
-    const auto v = choose_form(d, t, b);
+    const auto t = fit_thresholdless(d), b = fit_bifurcation(d), g = fit_power_threshold(d);
+    const auto v = choose_form(d, t, b, g);
     EXPECT_EQ(v.verdict, "threshold") << "seed " << seed << ": " << v.reason;
+    EXPECT_LE(g.shape_low, 0.9 + 1e-3);  // within a step of the threshold grid
+    EXPECT_GE(g.shape_high, 0.9 - 1e-3);
     EXPECT_LE(b.shape_low, 0.9);
     EXPECT_GE(b.shape_high, 0.9);
     EXPECT_LT(b.shape_high, 1.0);
@@ -44,8 +46,8 @@ TEST(FormFit, ABifurcationIsFoundWithItsThreshold) {
 TEST(FormFit, AFlowDrivenByTheLossHasNoThreshold) {
   for (unsigned seed = 1; seed <= 5; ++seed) {
     const auto d = synthetic([](double x) { return 0.03 * (1 - x * x); }, 2e-4, seed);
-    const auto t = fit_thresholdless(d), b = fit_bifurcation(d);
-    const auto v = choose_form(d, t, b);
+    const auto t = fit_thresholdless(d), b = fit_bifurcation(d), g = fit_power_threshold(d);
+    const auto v = choose_form(d, t, b, g);
     EXPECT_EQ(v.verdict, "no threshold") << "seed " << seed << ": " << v.reason;
     EXPECT_LE(t.shape_low, 1.0);
     EXPECT_GE(t.shape_high, 1.0);
@@ -54,8 +56,20 @@ TEST(FormFit, AFlowDrivenByTheLossHasNoThreshold) {
 
 TEST(FormFit, NoiseAloneDecidesNothing) {
   const auto d = synthetic([](double) { return 0.0; }, 2e-4, 7);
-  const auto v = choose_form(d, fit_thresholdless(d), fit_bifurcation(d));
+  const auto v = choose_form(d, fit_thresholdless(d), fit_bifurcation(d), fit_power_threshold(d));
   EXPECT_EQ(v.verdict, "undecided") << v.reason;
+}
+
+TEST(FormFit, ALinearOnsetAtAThresholdIsFoundWithItsThreshold) {
+  // The generic onset of a pattern that breaks no symmetry: A linear below alpha_w^th = 0.92.
+  for (unsigned seed = 1; seed <= 5; ++seed) {
+    const auto d = synthetic([](double x) { return 0.03 * std::max(0.0, 0.92 - x); }, 2e-4, seed);
+    const auto t = fit_thresholdless(d), b = fit_bifurcation(d), g = fit_power_threshold(d);
+    const auto v = choose_form(d, t, b, g);
+    EXPECT_EQ(v.verdict, "threshold") << "seed " << seed << ": " << v.reason;
+    EXPECT_LE(g.shape_low, 0.92 + 1e-3);
+    EXPECT_GE(g.shape_high, 0.92 - 1e-3);
+  }
 }
 
 }  // namespace

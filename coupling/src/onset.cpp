@@ -24,6 +24,8 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kDeltaChi2 = 4.0;     // the shape intervals: chi^2 within 4 of its minimum
 constexpr double kAcceptable = 0.01;   // a fit with p below this is rejected
 constexpr const char* kFailedFile = "failed.json";
+constexpr double kBetaLow = 0.05, kBetaHigh = 5;          // the thresholdless exponent's range
+constexpr double kExponentLow = 0.2, kExponentHigh = 5;   // the power-law threshold's exponent range
 
 /// chi^2 and the best c of A = c g(alpha_w) (linear in c) for one shape.
 std::pair<double, double> linear_fit(const AmplitudeData& d, const std::function<double(double)>& g) {
@@ -63,8 +65,10 @@ FormFit profile_fit(const AmplitudeData& d, const std::string& form, const std::
 
 nlohmann::json fit_json(const FormFit& f) {
   const char* shape = f.form == "thresholdless" ? "beta" : "alpha_w_th";
-  return {{"form", f.form}, {"c", f.c}, {shape, f.shape}, {std::string(shape) + "_low", f.shape_low},
-          {std::string(shape) + "_high", f.shape_high}, {"chi2", f.chi2}, {"dof", f.dof}, {"p_value", f.p_value}};
+  nlohmann::json j = {{"form", f.form}, {"c", f.c}, {shape, f.shape}, {std::string(shape) + "_low", f.shape_low},
+                      {std::string(shape) + "_high", f.shape_high}, {"chi2", f.chi2}, {"dof", f.dof}, {"p_value", f.p_value}};
+  if (f.form == "power-law threshold") j["gamma"] = f.exponent;
+  return j;
 }
 
 }  // namespace
@@ -99,7 +103,7 @@ double chi2_survival(double chi2, int dof) {
 
 FormFit fit_thresholdless(const AmplitudeData& d) {
   std::vector<double> betas;
-  for (int k = 0; k <= 2000; ++k) betas.push_back(0.05 * std::pow(100.0, k / 2000.0));  // 0.05 ... 5
+  for (int k = 0; k <= 2000; ++k) betas.push_back(kBetaLow * std::pow(kBetaHigh / kBetaLow, k / 2000.0));
   return profile_fit(d, "thresholdless", betas, [](double x, double beta) { return std::pow(std::max(0.0, 1 - x * x), beta); });
 }
 
@@ -110,36 +114,71 @@ FormFit fit_bifurcation(const AmplitudeData& d) {
   return profile_fit(d, "bifurcation", thresholds, [](double x, double th) { return std::sqrt(std::max(0.0, th - x)); });
 }
 
-FormVerdict choose_form(const AmplitudeData& d, const FormFit& thresholdless, const FormFit& bifurcation) {
+FormFit fit_power_threshold(const AmplitudeData& d) {
+  if (d.value.size() < 4) throw InputError("the power-law threshold fit needs at least 4 points with error bars");
+  const double low = *std::min_element(d.alpha_w.begin(), d.alpha_w.end());
+  std::vector<double> thresholds, exponents;
+  for (int k = 0; k <= 600; ++k) thresholds.push_back(low + (1 - low) * k / 600.0);
+  for (int k = 0; k <= 200; ++k) exponents.push_back(kExponentLow * std::pow(kExponentHigh / kExponentLow, k / 200.0));
+  // chi^2 profiled over the exponent at each threshold (and c solved for).
+  FormFit f;
+  f.form = "power-law threshold";
+  f.chi2 = std::numeric_limits<double>::infinity();
+  std::vector<double> profile(thresholds.size(), std::numeric_limits<double>::infinity());
+  for (std::size_t t = 0; t < thresholds.size(); ++t)
+    for (double gamma : exponents) {
+      const auto [chi2, c] = linear_fit(d, [&](double x) { return std::pow(std::max(0.0, thresholds[t] - x), gamma); });
+      profile[t] = std::min(profile[t], chi2);
+      if (chi2 < f.chi2) f.chi2 = chi2, f.c = c, f.shape = thresholds[t], f.exponent = gamma;
+    }
+  f.shape_low = f.shape_high = f.shape;
+  for (std::size_t t = 0; t < thresholds.size(); ++t)
+    if (profile[t] <= f.chi2 + kDeltaChi2) f.shape_low = std::min(f.shape_low, thresholds[t]), f.shape_high = std::max(f.shape_high, thresholds[t]);
+  f.dof = static_cast<int>(d.value.size()) - 3;
+  f.p_value = chi2_survival(f.chi2, f.dof);
+  return f;
+}
+
+FormVerdict choose_form(const AmplitudeData& d, const FormFit& thresholdless, const FormFit& bifurcation,
+                        const FormFit& power) {
   // Is there a flow at all: the most significant point of the fit range, above 3 error bars.
   std::size_t strongest = 0;
   for (std::size_t k = 1; k < d.alpha_w.size(); ++k)
     if (std::abs(d.value[k]) / d.error[k] > std::abs(d.value[strongest]) / d.error[strongest]) strongest = k;
   const bool resolved = std::abs(d.value[strongest]) > 3 * d.error[strongest];
-  const bool interval_reaches_1 = bifurcation.shape_high >= 1 - 1e-12;
-  if (resolved && bifurcation.p_value >= kAcceptable && bifurcation.chi2 <= thresholdless.chi2 && !interval_reaches_1)
-    return {"threshold", fmt::format("the bifurcation fits (chi2 {:.3g} for {} dof, p = {:.3g}; thresholdless chi2 "
-                                     "{:.3g}) and alpha_w_th = {:.4g} [{:.4g}, {:.4g}] lies below 1",
-                                     bifurcation.chi2, bifurcation.dof, bifurcation.p_value, thresholdless.chi2,
-                                     bifurcation.shape, bifurcation.shape_low, bifurcation.shape_high)};
-  const bool bifurcation_rejected = bifurcation.p_value < kAcceptable;
-  if (thresholdless.p_value >= kAcceptable && resolved && (interval_reaches_1 || bifurcation_rejected))
-    return {"no threshold",
-            fmt::format("the thresholdless form fits (chi2 {:.3g} for {} dof, p = {:.3g}, beta = {:.3g} [{:.3g}, {:.3g}]), "
-                        "{}; the flow is resolved (A = {:.3g} +- {:.2g} at alpha_w = {:g})",
-                        thresholdless.chi2, thresholdless.dof, thresholdless.p_value, thresholdless.shape,
-                        thresholdless.shape_low, thresholdless.shape_high,
-                        bifurcation_rejected ? fmt::format("the bifurcation fails (chi2 {:.3g}, p = {:.3g})", bifurcation.chi2,
-                                                           bifurcation.p_value)
-                                             : fmt::format("a threshold cannot be told from alpha_w = 1 (interval [{:.4g}, 1])",
-                                                           bifurcation.shape_low),
-                        d.value[strongest], d.error[strongest], d.alpha_w[strongest])};
+  // A best exponent at the end of its range means the form does not describe the curve.
+  const bool beta_inside = thresholdless.shape > kBetaLow * 1.001 && thresholdless.shape < kBetaHigh * 0.999;
+  const bool thresholdless_fits = thresholdless.p_value >= kAcceptable && beta_inside;
+  const bool threshold_needed = power.shape_high < 1 - 1e-12;
+  auto square_root = [&] {
+    return bifurcation.p_value >= kAcceptable
+               ? fmt::format("the square-root bifurcation fits (alpha_w_th = {:.4g} [{:.4g}, {:.4g}], chi2 {:.3g}, p = {:.3g})",
+                             bifurcation.shape, bifurcation.shape_low, bifurcation.shape_high, bifurcation.chi2,
+                             bifurcation.p_value)
+               : fmt::format("the square-root bifurcation fails (chi2 {:.3g}, p = {:.3g})", bifurcation.chi2, bifurcation.p_value);
+  };
+  auto thresholdless_text = [&] {
+    return fmt::format("the thresholdless form {} (beta = {:.3g} [{:.3g}, {:.3g}], chi2 {:.3g}, p = {:.3g})",
+                       thresholdless_fits ? "fits" : (beta_inside ? "fails" : "fails (beta at the end of its range)"),
+                       thresholdless.shape, thresholdless.shape_low, thresholdless.shape_high, thresholdless.chi2,
+                       thresholdless.p_value);
+  };
+  const std::string flow = fmt::format("the flow is resolved (A = {:.3g} +- {:.2g} at alpha_w = {:g})",
+                                       d.value[strongest], d.error[strongest], d.alpha_w[strongest]);
+  const std::string power_text =
+      fmt::format("A = c (alpha_w_th - alpha_w)^gamma gives alpha_w_th = {:.4g} [{:.4g}, {:.4g}], gamma = {:.3g} (chi2 {:.3g} "
+                  "for {} dof, p = {:.3g})", power.shape, power.shape_low, power.shape_high, power.exponent, power.chi2,
+                  power.dof, power.p_value);
+  if (resolved && power.p_value >= kAcceptable && threshold_needed)
+    return {"threshold", fmt::format("a threshold is needed: {}, below 1; {}; {}; {}", power_text, square_root(),
+                                     thresholdless_text(), flow)};
+  if (resolved && thresholdless_fits && !threshold_needed)
+    return {"no threshold", fmt::format("{}; no threshold is needed: {}, an interval that reaches 1; {}; {}",
+                                        thresholdless_text(), power_text, square_root(), flow)};
   std::vector<std::string> why;
-  if (thresholdless.p_value < kAcceptable) why.push_back(fmt::format("the thresholdless form fails (p = {:.3g})", thresholdless.p_value));
-  if (bifurcation.p_value < kAcceptable) why.push_back(fmt::format("the bifurcation fails (p = {:.3g})", bifurcation.p_value));
   if (!resolved) why.push_back("no amplitude of the fit range exceeds 3 error bars");
-  if (!interval_reaches_1 && bifurcation.chi2 > thresholdless.chi2)
-    why.push_back("the bifurcation's alpha_w_th lies below 1 but it fits worse than the thresholdless form");
+  if (power.p_value < kAcceptable) why.push_back(fmt::format("even a power-law threshold fails (p = {:.3g})", power.p_value));
+  if (!threshold_needed && !thresholdless_fits) why.push_back(thresholdless_text());
   if (why.empty()) why.push_back("neither form is preferred");
   std::string reason = why.front();
   for (std::size_t k = 1; k < why.size(); ++k) reason += "; " + why[k];
@@ -158,8 +197,16 @@ nlohmann::json fit_amplitude_curve(const AmplitudeData& all, double fit_min) {
     return entry;
   }
   const FormFit t = fit_thresholdless(d), b = fit_bifurcation(d);
-  const FormVerdict v = choose_form(d, t, b);
-  entry.update({{"thresholdless", fit_json(t)}, {"bifurcation", fit_json(b)}, {"verdict", v.verdict}, {"reason", v.reason}});
+  if (d.alpha_w.size() < 4) {
+    entry.update({{"thresholdless", fit_json(t)}, {"bifurcation", fit_json(b)}, {"verdict", "undecided"},
+                  {"reason", fmt::format("{} points with error bars at alpha_w >= {:g}: the power-law threshold needs 4",
+                                         d.alpha_w.size(), fit_min)}});
+    return entry;
+  }
+  const FormFit g = fit_power_threshold(d);
+  const FormVerdict v = choose_form(d, t, b, g);
+  entry.update({{"thresholdless", fit_json(t)}, {"bifurcation", fit_json(b)}, {"power_threshold", fit_json(g)},
+                {"verdict", v.verdict}, {"reason", v.reason}});
   return entry;
 }
 

@@ -5,7 +5,10 @@
 // (docs/onset.md):
 //   thresholdless  A = c (1 - alpha_w^2)^beta                       (beta free, > 0)
 //   bifurcation    A = c (alpha_w^th - alpha_w)^(1/2) below alpha_w^th, 0 above
-// both weighted by the measured error bars, over the points with alpha_w >= fit_min.
+// and, to ask whether a threshold is needed at all whatever the onset exponent,
+//   power-law threshold  A = c (alpha_w^th - alpha_w)^gamma  (gamma free; alpha_w^th = 1 is
+//                        the thresholdless case near alpha_w = 1)
+// all weighted by the measured error bars, over the points with alpha_w >= fit_min.
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -21,9 +24,10 @@ struct AmplitudeData {
 };
 
 struct FormFit {
-  std::string form;           ///< "thresholdless" or "bifurcation"
+  std::string form;           ///< "thresholdless", "bifurcation" or "power-law threshold"
   double c = 0;               ///< prefactor
-  double shape = 0;           ///< beta (thresholdless) or alpha_w^th (bifurcation)
+  double shape = 0;           ///< beta (thresholdless) or alpha_w^th (the others)
+  double exponent = 0;        ///< gamma (power-law threshold)
   double shape_low = 0, shape_high = 0;  ///< where chi^2 rises by at most 4 above its minimum
   double chi2 = 0;
   int dof = 0;
@@ -32,24 +36,28 @@ struct FormFit {
 
 FormFit fit_thresholdless(const AmplitudeData& data);
 FormFit fit_bifurcation(const AmplitudeData& data);
+/// Needs 4 points; shape_low/high: the alpha_w^th interval with gamma profiled out.
+FormFit fit_power_threshold(const AmplitudeData& data);
 
 struct FormVerdict {
   std::string verdict;  ///< "threshold", "no threshold" or "undecided"
   std::string reason;
 };
 
-/// Which form the data support:
-/// Both need a flow: some amplitude of the fit range above 3 error bars. Then
-/// - "threshold": the bifurcation fits (p >= 0.01), no worse than the thresholdless form, and
-///   its alpha_w^th interval lies below 1 (the points above it are consistent with A = 0);
-/// - "no threshold": the thresholdless form fits (p >= 0.01) and the bifurcation fails
-///   (p < 0.01) or its alpha_w^th interval reaches 1;
+/// Which the data support. Every verdict but "undecided" needs a flow: some amplitude of the
+/// fit range above 3 error bars. Then
+/// - "threshold": the power-law threshold fits (p >= 0.01) and its alpha_w^th interval lies
+///   below 1: the points near alpha_w = 1 are consistent with A = 0 whatever the onset
+///   exponent (the reason says whether the square-root bifurcation fits too);
+/// - "no threshold": that interval reaches 1 and the thresholdless form fits (p >= 0.01,
+///   beta inside its range 0.05 to 5);
 /// - "undecided" otherwise, with the reason.
-FormVerdict choose_form(const AmplitudeData& data, const FormFit& thresholdless, const FormFit& bifurcation);
+FormVerdict choose_form(const AmplitudeData& data, const FormFit& thresholdless, const FormFit& bifurcation,
+                        const FormFit& power);
 
-/// Both fits and the verdict for the points of `data` with alpha_w >= fit_min, as JSON
-/// ({points, thresholdless, bifurcation, verdict, reason}; with fewer than 3 such points,
-/// verdict "undecided" and no fits).
+/// The fits and the verdict for the points of `data` with alpha_w >= fit_min, as JSON
+/// ({points, thresholdless, bifurcation, power_threshold, verdict, reason}; with fewer than 4
+/// such points, verdict "undecided").
 nlohmann::json fit_amplitude_curve(const AmplitudeData& data, double fit_min);
 
 /// P(chi^2_dof > chi2), the regularised upper incomplete gamma function Q(dof/2, chi2/2).
