@@ -355,7 +355,8 @@ def plot_amplitude_maps(folder, sweep):
             vmax = np.nanmax(np.abs(grid)) if np.isfinite(grid).any() else 1.0
             mesh = ax.pcolormesh(axis_edges(alphas), axis_edges(alpha_ws), grid, cmap="RdBu_r", vmin=-vmax, vmax=vmax)
             fig.colorbar(mesh, ax=ax, label=f"A {name} [sqrt(T0/m)]")
-            th = [(f["alpha"], f["power_threshold"]) for f in entries if f["verdict"] == "threshold"]
+            th = [(f["alpha"], f["power_threshold"]) for f in entries
+                  if f["verdict"] == "threshold" and "power_threshold" in f]
             if th:
                 ax.errorbar([a for a, _ in th], [b["alpha_w_th"] for _, b in th],
                             yerr=[[b["alpha_w_th"] - b["alpha_w_th_low"] for _, b in th],

@@ -68,9 +68,10 @@ TEST(SweepFile, RunLengthsInTimeForTheSweepAndPerRegion) {
   fs::create_directories(dir);
   std::ofstream(dir / "base.toml") << "[physics]\nL_over_lambda = 1.875\nalpha = 0.9\n[particles]\nwarmup = 10\nsample = 20\n";
   std::ofstream(dir / "sweep.toml") << "case = \"base.toml\"\nalpha = [0.6, 0.9]\nalpha_w = [0.5, 1.0]\n"
-                                       "warmup_time = 100\nsample_time = 1000\n"
+                                       "warmup_time = 100\nsample_time = 1000\nfit_above = 0.5\n"
                                        "[[region]]\nalpha = [0.5, 0.7]\nsample_time = 5000\n";
   const auto plan = coupling::load_sweep(dir / "sweep.toml");
+  EXPECT_EQ(plan.fit_min, 0.5);
   for (const auto& p : plan.points) {
     const Case c = coupling::point_case(plan, p);
     EXPECT_EQ(c.particles.warmup.unit, RunLength::Unit::time);
@@ -129,7 +130,7 @@ TEST(SweepFile, BadInputIsRejected) {
                                  "case = \"base.toml\"\nalphaw = [0.5]\n", "case = \"base.toml\"\nreplicas = 0\n",
                                  "case = \"missing.toml\"\n", "case = \"base.toml\"\nsample_time = -1\n",
                                  "case = \"base.toml\"\n[[region]]\nalpha = [0.9, 0.5]\n",
-                                 "case = \"base.toml\"\n[[region]]\nbeta = 1\n"}) {
+                                 "case = \"base.toml\"\n[[region]]\nbeta = 1\n", "case = \"base.toml\"\nfit_above = 2\n"}) {
     std::ofstream(dir / "sweep.toml") << text;
     EXPECT_THROW(coupling::load_sweep(dir / "sweep.toml"), InputError) << text;
   }

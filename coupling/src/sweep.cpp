@@ -150,7 +150,13 @@ SweepPlan load_sweep(const fs::path& file) {
     if (chosen.sample_time) lengths.push_back({"particles.sample_time", fmt::format("{}", *chosen.sample_time)});
     return lengths;
   };
-  plan.fit_min = number_list(t, source, "fit_above", 0, false, 1, {plan.fit_min}).front();
+  if (const toml::node* node = t.get("fit_above")) {
+    const auto v = node->value<double>();
+    if (!v || !(*v >= 0 && *v <= 1))
+      throw InputError(fmt::format("{}: fit_above: accepted a number from 0 to 1 (the amplitude fits use the points "
+                                   "with alpha_w >= it)", source));
+    plan.fit_min = *v;
+  }
   const auto replicas = t["replicas"].value<std::int64_t>().value_or(1);
   if (replicas < 1 || replicas > 1000) throw InputError(fmt::format("{}: replicas = {}: accepted 1 to 1000", source, replicas));
   for (double L : Ls)
