@@ -362,9 +362,13 @@ def plot_amplitude_maps(folder, sweep):
                             yerr=[[b["alpha_w_th"] - b["alpha_w_th_low"] for _, b in th],
                                   [b["alpha_w_th_high"] - b["alpha_w_th"] for _, b in th]],
                             color="green", marker="s", capsize=3, label=r"threshold $\alpha_w^{th}$ (amplitude fits)")
-            none = [f["alpha"] for f in entries if f["verdict"] == "no threshold"]
-            if none:
-                ax.plot(none, [1.0] * len(none), "v", color="k", mfc="none", ms=8, label="no threshold")
+            # No threshold needed: a bar from the lowest threshold the fits still allow up to 1.
+            none = [(f["alpha"], f["power_threshold"]["alpha_w_th_low"]) for f in entries
+                    if f["verdict"] == "no threshold" and "power_threshold" in f]
+            for k, (a, low) in enumerate(none):
+                ax.plot([a, a], [low, 1.0], "-", color="k", lw=1.5)
+                ax.plot([a], [low], "^", color="k", mfc="none", ms=8,
+                        label="no threshold needed; any lies above the triangle" if k == 0 else None)
             ax.set_xlabel(r"$\alpha$")
             ax.set_ylabel(r"$\alpha_w$")
             ax.set_title(f"L = {L:.4g} $\\lambda$: {name} amplitude", fontsize=10)
