@@ -1,6 +1,8 @@
 #include <algorithm>
 #include <filesystem>
+#include <cmath>
 #include <set>
+#include <sstream>
 
 #include <fmt/format.h>
 
@@ -40,25 +42,21 @@ Action add_onset(CLI::App& app) {
     plan.case_file = options->file;
     for (const auto& s : options->set) plan.overrides.push_back(parse_override(s));
     std::set<double> seen;
-    std::string item;
-    for (std::size_t k = 0; k <= flags->alpha_w.size(); ++k) {
-      if (k < flags->alpha_w.size() && flags->alpha_w[k] != ',') {
-        item += flags->alpha_w[k];
-        continue;
-      }
-      double value = 0;
+    std::istringstream list(flags->alpha_w);
+    for (std::string item; std::getline(list, item, ',');) {
       std::size_t used = 0;
+      double value = std::nan("");
       try {
         value = std::stod(item, &used);
       } catch (const std::exception&) {
-        used = 0;
       }
       if (used == 0 || used != item.size() || !(value >= 0 && value <= 1) || !seen.insert(value).second)
         throw InputError(fmt::format("--alpha-w {}: '{}' is not accepted: a comma-separated list of distinct "
                                      "numbers in [0, 1]", flags->alpha_w, item));
       plan.alpha_w.push_back(value);
-      item.clear();
     }
+    if (plan.alpha_w.empty())
+      throw InputError(fmt::format("--alpha-w '{}': a comma-separated list of distinct numbers in [0, 1]", flags->alpha_w));
     if (flags->replicas < 1 || flags->replicas > 1000)
       throw InputError(fmt::format("--replicas {}: accepted 1 to 1000", flags->replicas));
     if (!(flags->fit_min >= 0 && flags->fit_min <= 1))
