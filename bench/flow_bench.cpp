@@ -1,5 +1,5 @@
 // Seconds per steady-flow solve (zerog flow: the base state, then Newton with the exact
-// Jacobian and LU by MUMPS; for the 13-moment model the Navier-Stokes flow first) for the
+// Jacobian and LU by MUMPS; for the 13-moment models the Navier-Stokes flow first) for the
 // large reference box with kinetic walls, alpha = 0.9, alpha_w = 0.6, against grid size and
 // model. One rank, or `mpirun -n 2 flow_bench`.
 //   flow_bench [N ...]   (grid sides; default 64 128 256) [-- PETSc options]
@@ -22,7 +22,7 @@ int main(int argc, char** argv) {
   if (rank == 0)
     std::printf("%14s %9s %6s %9s %10s %8s %12s %12s\n", "model", "grid", "ranks", "unknowns", "solve (s)", "Newton",
                 "u_max", "T_center");
-  for (const char* model : {"navier-stokes", "grad13"}) {
+  for (const char* model : {"navier-stokes", "grad13", "r13"}) {
     const auto c = zerog::parse_case(std::string("[physics]\nL_over_lambda = 15\nalpha = 0.9\nalpha_w = 0.6\n"
                                                  "[continuum]\nwalls = \"kinetic\"\nmodel = \"") +
                                          model + "\"\n",

@@ -1,13 +1,13 @@
 #!/usr/bin/env bash
 # The flow strength of the continuum models beside the particles' over a finished sweep or
 # amplitude curve: for each point of DIR (zerog sweep or zerog onset of the case CASE), zerog
-# flow with Navier-Stokes (kinetic walls) and the 13-moment model at the point's alpha and
+# flow with Navier-Stokes (kinetic walls) and the 13-moment models at the point's alpha and
 # alpha_w, then one Markdown row per point: for a sweep u_max, mean |vorticity| and the cells
 # on the particle bins (the particles' u_max and vorticity have a positive noise floor: see
 # the alpha = alpha_w = 1 baseline); for an amplitude curve the pattern amplitudes on the
 # particle bins.
 #   bash scripts/flow_scan.sh DIR CASE OUT [-- --set continuum.grid=[64,64] ...]
-# MODELS=navier-stokes leaves the 13-moment model out (its column then reads "not run").
+# MODELS="navier-stokes grad13" (a subset of navier-stokes, grad13, r13) leaves the others out.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 sweep=$1 case=$2 out=$3
@@ -15,7 +15,7 @@ shift 3
 extra=()
 if [ $# -gt 0 ] && [ "$1" = "--" ]; then shift; extra=("$@"); fi
 zerog=${ZEROG:-build/apps/zerog}
-models=${MODELS:-navier-stokes grad13}
+models=${MODELS:-navier-stokes grad13 r13}
 mkdir -p "$out"
 /usr/bin/python3 - "$sweep" > "$out/points.txt" <<'PY'
 import json, os, sys
@@ -38,18 +38,20 @@ done < "$out/points.txt"
 import json, os, sys
 import h5py, numpy as np
 sweep, out, models = sys.argv[1], sys.argv[2], sys.argv[3].split()
+label = {"navier-stokes": "NS", "grad13": "Grad13", "r13": "R13"}
 if os.path.exists(f"{sweep}/onset.json"):
     o = json.load(open(f"{sweep}/onset.json"))
     def amplitudes(entries):
         return {a["name"]: a for a in entries}
     names = [f["pattern"] for f in o["fits"]]
-    print("| alpha | alpha_w | " + " | ".join(f"particles A {n} | NS A {n} | Grad13 A {n}" for n in names) + " |")
-    print("|---|---|" + "---|---|---|" * len(names))
+    print("| alpha | alpha_w | " + " | ".join(f"particles A {n} | " + " | ".join(f"{label[m]} A {n}" for m in models)
+                                            for n in names) + " |")
+    print("|---|---|" + "---|" * ((1 + len(models)) * len(names)))
     for p in o["points"]:
         row = f"| {o['alpha']:g} | {p['alpha_w']:g} |"
         folder = f"alphaw{p['alpha_w']:g}"
         continuum = {}
-        for model in ("navier-stokes", "grad13"):
+        for model in models:
             f = f"{out}/{folder}/{model}/summary.json"
             continuum[model] = amplitudes(json.load(open(f))["bins"]["amplitudes"]) if os.path.exists(f) else None
         for n in names:
@@ -58,9 +60,9 @@ if os.path.exists(f"{sweep}/onset.json"):
             else:
                 a = amplitudes(p["amplitudes"])[n]
                 row += f" {a['value']:.4f} ± {a['error']:.4f} |"
-            for model in ("navier-stokes", "grad13"):
+            for model in models:
                 c = continuum[model]
-                row += " not run |" if model not in models else (" failed |" if c is None else f" {c[n]['value']:.4f} |")
+                row += " failed |" if c is None else f" {c[n]['value']:.4f} |"
         print(row)
     sys.exit(0)
 s = json.load(open(f"{sweep}/sweep.json"))
@@ -75,9 +77,10 @@ def continuum(name, model):
     ll = [c["sign"] for c in bins["cells"] if c["x"] < summary["parameters"]["physics"]["L_over_lambda"] / 2
           and c["y"] < summary["parameters"]["physics"]["L_over_lambda"] / 2]
     return bins["u_max"], vorticity, bins["n_cells"], "".join("+" if sign > 0 else "-" for sign in ll)
-print("| alpha | alpha_w | particles u_max | particles mean abs(vorticity) (1/tau) | cells | "
-      "NS u_max | NS vorticity | NS cells (signs in the lower-left quadrant, + ccw) | Grad13 u_max | Grad13 vorticity | Grad13 cells (signs in the lower-left quadrant, + ccw) |")
-print("|---|---|---|---|---|---|---|---|---|---|---|")
+print("| alpha | alpha_w | particles u_max | particles mean abs(vorticity) (1/tau) | cells | " +
+      " | ".join(f"{label[m]} u_max | {label[m]} vorticity | {label[m]} cells (signs in the lower-left quadrant, + ccw)"
+                 for m in models) + " |")
+print("|---|---|---|---|---|" + "---|---|---|" * len(models))
 for p in sorted(s["points"], key=lambda p: (p["alpha"], -p["alpha_w"])):
     if p.get("failure"):
         row = f"| {p['alpha']:g} | {p['alpha_w']:g} | failed: {p['failure'].split(':')[0]} | | |"
@@ -85,11 +88,8 @@ for p in sorted(s["points"], key=lambda p: (p["alpha"], -p["alpha_w"])):
         run = json.load(open(f"{sweep}/points/{p['name']}/summary.json"))
         row = f"| {p['alpha']:g} | {p['alpha_w']:g} | {p['u_max']:.4f} ± {p['u_max_err']:.4f} | " \
               f"{run['mean_abs_vorticity']:.3g} ± {run['mean_abs_vorticity_err']:.2g} | {p['n_cells']} |"
-    for model in ("navier-stokes", "grad13"):
+    for model in models:
         c = continuum(p["name"], model)
-        if model not in models:
-            row += " not run | | |"
-        else:
-            row += " failed | | |" if c is None else f" {c[0]:.4f} | {c[1]:.3g} | {c[2]} ({c[3]}) |"
+        row += " failed | | |" if c is None else f" {c[0]:.4f} | {c[1]:.3g} | {c[2]} ({c[3]}) |"
     print(row)
 PY

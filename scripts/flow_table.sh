@@ -1,12 +1,12 @@
 #!/usr/bin/env bash
 # The steady continuum flows against particle runs, case by case: for each case file,
 #   zerog flow with Navier-Stokes and fixed walls, Navier-Stokes and kinetic walls, and the
-#   13-moment model (kinetic walls), zerog compare against the particle run RUNS/<case name>
+#   13-moment models (kinetic walls), zerog compare against the particle run RUNS/<case name>
 #   (from scripts/run_cases.sh or zerog simulate --out RUNS/<case name>),
 # then one table row per case and model (Markdown, on stdout); a model without a steady state
 # gets a row with zerog's message (kept in OUT/<case name>/flow-<model>.err).
 #   bash scripts/flow_table.sh RUNS OUT case.toml ... [-- --set continuum.grid=[128,128] ...]
-# MODELS="fixed kinetic" (a subset of fixed, kinetic, grad13) leaves the others out.
+# MODELS="fixed kinetic" (a subset of fixed, kinetic, grad13, r13) leaves the others out.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 runs=$1 out=$2
@@ -17,12 +17,12 @@ while [ $# -gt 0 ]; do
   cases+=("$1"); shift
 done
 zerog=${ZEROG:-build/apps/zerog}  # the program (a copy lets a long table run beside rebuilds)
-models=${MODELS:-fixed kinetic grad13}
+models=${MODELS:-fixed kinetic grad13 r13}
 for c in "${cases[@]}"; do
   name=$(basename "$c" .toml)
   for model in $models; do
     case $model in
-      grad13) options=(--set continuum.model=grad13 --set continuum.walls=kinetic) ;;
+      grad13 | r13) options=(--set continuum.model=$model --set continuum.walls=kinetic) ;;
       *) options=(--set continuum.walls=$model) ;;
     esac
     mkdir -p "$out/$name"
@@ -42,7 +42,7 @@ sense = {None: "none", 1: "ccw", -1: "cw"}
 for c in cases:
     name = os.path.basename(c)[:-5]
     for model in models:
-        label = {"fixed": "NS, fixed walls", "kinetic": "NS, kinetic walls", "grad13": "Grad13"}[model]
+        label = {"fixed": "NS, fixed walls", "kinetic": "NS, kinetic walls", "grad13": "Grad13", "r13": "R13"}[model]
         if not os.path.exists(f"{out}/{name}/compare-{model}/summary.json"):
             message = open(f"{out}/{name}/flow-{model}.err").read().strip().splitlines()[-1:]
             print(f"| {name} | {label} | {' '.join(message)} |||||||")

@@ -3,6 +3,8 @@
 // against the analytic dispersion relation and, at long wavelength, Navier-Stokes; the
 // homogeneous cooling state (its relaxation rates and the shear-mode critical size); the
 // exact Jacobian against finite differences; manufactured solutions with every wall type.
+// The regularised model (continuum.model = "r13"): its waves against its own analytic
+// dispersion relation, the Jacobian and the manufactured solutions.
 #include <algorithm>
 #include <cmath>
 #include <complex>
@@ -130,23 +132,35 @@ TEST(Grad13, HomogeneousCoolingStateRelaxationRates) {
   }
 }
 
+/// What R13 adds on a wave along x at n = T = 1 (docs/continuum.md): the diffusivities of the
+/// stresses, 3 / (2 nu_m), and of the heat flux, 3 / (2 nu_R); and
+/// R's share of the stress, R = -(nu_R_sigma / nu_R) sigma, which takes nu_R_sigma / (2 nu_R)
+/// off the stress divergence in the heat-flux equations. Zero for Grad13.
+struct Regularisation {
+  double stress = 0, heat = 0, stress_in_heat = 0;
+};
+Regularisation r13_terms(const TransportCoefficients& c) {
+  return {1.5 / c.nu_m, 1.5 / c.nu_R, 0.5 * c.nu_R_sigma / c.nu_R};
+}
+
 /// The linear 13-moment equations of the uniform elastic gas (n = T = 1, lambda units: nu_sigma
 /// = 1, nu_q = 1/2) on a wave exp(i k x): transverse (u_y, sigma_xy, q_y) and longitudinal
 /// (n, u_x, T, sigma_xx, q_x), from the moment equations of docs/continuum.md.
-Eigen::Matrix3cd transverse(double k) {
+Eigen::Matrix3cd transverse(double k, const Regularisation& r = {}) {
   const complex ik(0, k);
   Eigen::Matrix3cd M;
-  M << 0, -ik, 0, -ik, -1, -ik / 2.0, 0, -ik, -0.5;
+  M << 0, -ik, 0, -ik, -1 - r.stress * k * k, -ik / 2.0, 0, -ik * (1 - r.stress_in_heat),
+      -0.5 - r.heat * k * k;
   return M;
 }
-Eigen::Matrix<complex, 5, 5> longitudinal(double k) {
+Eigen::Matrix<complex, 5, 5> longitudinal(double k, const Regularisation& r = {}) {
   const complex ik(0, k);
   Eigen::Matrix<complex, 5, 5> M;
   M << 0, -ik, 0, 0, 0,  //
       -ik, 0, -ik, -ik, 0,  //
       0, -ik, 0, 0, -ik,  //
-      0, -ik, 0, -1, -ik / 2.0,  //
-      0, 0, -2.0 * ik, -ik, -0.5;
+      0, -ik, 0, -1 - r.stress * k * k, -ik / 2.0,  //
+      0, 0, -2.0 * ik, -ik * (1 - r.stress_in_heat), -0.5 - r.heat * k * k;
   return M;
 }
 
@@ -156,11 +170,16 @@ double distance_to_spectrum(const Spectrum& spectrum, complex s) {
   return best;
 }
 
-TEST(Grad13, ElasticWavesHaveTheThirteenMomentDispersionRelation) {
-  // The hydrodynamic roots (shear; heat and two sound) of the analytic 3x3 and 5x5 problems
-  // against the spectrum of the discrete operator (SLEPc) on 12, 24, 48 cells: second order.
-  const auto c = periodic_case(1.0, 30.0);
+/// The hydrodynamic roots (shear; heat and two sound) of the analytic 3x3 and 5x5 problems
+/// against the spectrum of the discrete operator (SLEPc) on 12, 24, 48 cells: second order.
+void expect_thirteen_moment_waves(const std::string& model) {
+  const auto c = parse_case("[physics]\nL_over_lambda = 30\nalpha = 1\n[walls]\nx = \"periodic\"\ny = "
+                            "\"periodic\"\n[continuum]\nmodel = \"" + model + "\"\n",
+                            "t");
   auto p = FlowProblem::from_case(c);
+  const Regularisation r = model == "r13" ? r13_terms(p.k) : Regularisation{};
+  // Enough eigenvalues nearest zero to reach the sound pair (R13's damped modes crowd nearer).
+  const int modes = model == "r13" ? 200 : 100;
   p.rate_unit = 1.0;
   p.moment_damping = 0.0;  // the model's own discretisation (the damping adds O((k h)^2), below)
   const double k = 2 * pi / p.Lx;
@@ -171,8 +190,8 @@ TEST(Grad13, ElasticWavesHaveTheThirteenMomentDispersionRelation) {
     const complex ik(0, k);
     Eigen::Matrix3cd ns;
     ns << 0, -ik, 0, -ik, -k * k, -ik, 0, -ik, -4 * k * k;
-    Eigen::ComplexEigenSolver<Eigen::Matrix3cd> t(transverse(k)), nse(ns);
-    Eigen::ComplexEigenSolver<Eigen::Matrix<complex, 5, 5>> l(longitudinal(k));
+    Eigen::ComplexEigenSolver<Eigen::Matrix3cd> t(transverse(k, r)), nse(ns);
+    Eigen::ComplexEigenSolver<Eigen::Matrix<complex, 5, 5>> l(longitudinal(k, r));
     auto nearest = [](const auto& roots, complex to) {
       complex best = roots[0];
       for (int m = 1; m < roots.size(); ++m)
@@ -187,17 +206,21 @@ TEST(Grad13, ElasticWavesHaveTheThirteenMomentDispersionRelation) {
     // Waves along x: 4 cells across y carry them exactly and keep the spectrum near zero
     // small enough to reach the sound pair.
     const FlowGrid g{n, 4, 8};
-    const auto spectrum = solve_stability(p, g, flow_base_state(p, c, g), 100);
+    const auto spectrum = solve_stability(p, g, flow_base_state(p, c, g), modes);
     for (std::size_t m = 0; m < exact.size(); ++m) errors[m].push_back(distance_to_spectrum(spectrum, exact[m]));
   }
   for (std::size_t m = 0; m < exact.size(); ++m) {
-    std::printf("mode %.6f%+.6fi: errors %.3e %.3e %.3e, order %.3f\n", exact[m].real(), exact[m].imag(), errors[m][0],
-                errors[m][1], errors[m][2], std::log2(errors[m][1] / errors[m][2]));
+    std::printf("%s mode %.6f%+.6fi: errors %.3e %.3e %.3e, order %.3f\n", model.c_str(), exact[m].real(),
+                exact[m].imag(), errors[m][0], errors[m][1], errors[m][2], std::log2(errors[m][1] / errors[m][2]));
     EXPECT_LT(errors[m][2], 5e-3 * std::abs(exact[m]));
     EXPECT_GT(std::log2(errors[m][1] / errors[m][2]), 1.8);
     EXPECT_LT(std::log2(errors[m][1] / errors[m][2]), 2.2);
   }
 }
+
+TEST(Grad13, ElasticWavesHaveTheThirteenMomentDispersionRelation) { expect_thirteen_moment_waves("grad13"); }
+
+TEST(R13, ElasticWavesHaveTheRegularisedDispersionRelation) { expect_thirteen_moment_waves("r13"); }
 
 TEST(Grad13, LongWavesApproachNavierStokes) {
   // The shear and heat roots of the 13-moment problem against those of Navier-Stokes
@@ -265,20 +288,21 @@ TEST(Grad13, ShearModeCriticalSizeOfTheCoolingState) {
 }
 
 TEST(Grad13, JacobianMatchesFiniteDifferences) {
-  const FlowGrid g{5, 4, 8};
+  for (const std::string model : {"grad13", "r13"})
   for (const auto& [x, y] : {std::pair{"inelastic", "thermal"}, {"periodic", "thermal"}, {"elastic", "thermal"},
                              {"thermal", "inelastic"}, {"periodic", "periodic"}}) {
     const std::string text = std::string("[physics]\nL_over_lambda = 3\nalpha = 0.8\nalpha_w = ") +
                              (std::string(x) == "periodic" && std::string(y) == "periodic" ? "1" : "0.6") +
                              "\n[walls]\nx = \"" + x + "\"\ny = \"" + y +
-                             "\"\n[continuum]\nmodel = \"grad13\"\nwalls = \"kinetic\"\n";
+                             "\"\n[continuum]\nmodel = \"" + model + "\"\nwalls = \"kinetic\"\n";
     const auto p = FlowProblem::from_case(parse_case(text, "t"));
+    const FlowGrid g = model == "r13" ? FlowGrid{7, 6, 8} : FlowGrid{5, 4, 8};  // R13: 6 cells a side at least
     std::vector<double> q(g.size());
     for (std::size_t c = 0; c < q.size(); ++c) {
       const double w = 0.2 * std::sin(0.37 * c + 0.2);
       q[c] = c % 8 == 0 ? 1.0 + w : c % 8 == 3 ? 0.8 + w : c % 8 < 3 ? 0.3 * w : 0.1 * w;
     }
-    EXPECT_LT(flow_jacobian_error(p, g, q), 1e-7) << x << " " << y;
+    EXPECT_LT(flow_jacobian_error(p, g, q), 1e-7) << model << " " << x << " " << y;
   }
 }
 
@@ -346,6 +370,22 @@ struct Continuum13 {
     return s;
   }
   double nu0(const Point& s) const { return s.n.v * std::sqrt(s.T.v); }
+  bool r13() const { return p.model == FlowModel::r13; }
+  /// R13's closures (docs/continuum.md), value and gradient: m_xxx, m_yyy, R_xx, R_xy.
+  Jet m_xxx(const Point& s) const {
+    return -(1.5 / p.k.nu_m) * power(s.T, 0.5) * (d_x(s.sxx / s.n) - d_y(s.sxy / s.n));
+  }
+  Jet m_yyy(const Point& s) const {
+    return (1.5 / p.k.nu_m) * power(s.T, 0.5) * (d_y(s.sxx / s.n) + d_x(s.sxy / s.n));
+  }
+  Jet R_xx(const Point& s) const {
+    return -(3 / p.k.nu_R) * power(s.T, -0.5) * (d_x(s.T * s.qx / s.n) - d_y(s.T * s.qy / s.n)) -
+           (p.k.nu_R_sigma / p.k.nu_R) * s.T * s.sxx;
+  }
+  Jet R_xy(const Point& s) const {
+    return -(3 / p.k.nu_R) * power(s.T, -0.5) * (d_x(s.T * s.qy / s.n) + d_y(s.T * s.qx / s.n)) -
+           (p.k.nu_R_sigma / p.k.nu_R) * s.T * s.sxy;
+  }
   double momentum_x(double x, double y) const {
     const auto s = at(x, y);
     return -(s.p.x + s.sxx.x) - s.sxy.y - s.n.v * (s.u.v * s.u.x + s.v.v * s.u.y);
@@ -364,13 +404,15 @@ struct Continuum13 {
     const auto s = at(x, y);
     const double transport = (s.u * s.sxx).x + 0.5 * s.qx.x + (s.v * s.sxx).y - 0.5 * s.qy.y;
     const double source = s.p.v * (s.u.x - s.v.y) + s.sxx.v * (s.u.x + s.v.y) + s.sxy.v * (s.u.y - s.v.x);
-    return -transport - source - p.k.nu_eta * nu0(s) * s.sxx.v;
+    const double regularisation = r13() ? m_xxx(s).x - m_yyy(s).y : 0.0;
+    return -transport - regularisation - source - p.k.nu_eta * nu0(s) * s.sxx.v;
   }
   double stress_xy(double x, double y) const {
     const auto s = at(x, y);
     const double transport = (s.u * s.sxy).x + 0.5 * s.qy.x + (s.v * s.sxy).y + 0.5 * s.qx.y;
     const double source = s.p.v * (s.u.y + s.v.x) - s.sxx.v * (s.u.y - s.v.x) + s.sxy.v * (s.u.x + s.v.y);
-    return -transport - source - p.k.nu_eta * nu0(s) * s.sxy.v;
+    const double regularisation = r13() ? -m_yyy(s).x - m_xxx(s).y : 0.0;
+    return -transport - regularisation - source - p.k.nu_eta * nu0(s) * s.sxy.v;
   }
   double heat_x(double x, double y) const {
     const auto s = at(x, y);
@@ -380,7 +422,8 @@ struct Continuum13 {
                          2 * (s.sxx.v * s.T.x + s.sxy.v * s.T.y) - T / n * (s.sxx.v * s.n.x + s.sxy.v * s.n.y) -
                          (s.sxx.v * div_x + s.sxy.v * div_y) / n + 2.5 * s.qx.v * s.u.x + 0.5 * s.qx.v * s.v.y +
                          1.5 * s.qy.v * s.u.y + 0.5 * s.qy.v * s.v.x;
-    return -((s.u * s.qx).x + (s.v * s.qx).y) - terms - p.k.nu_kappa * nu0(s) * s.qx.v;
+    const double regularisation = r13() ? 0.5 * (R_xx(s).x + R_xy(s).y) : 0.0;
+    return -((s.u * s.qx).x + (s.v * s.qx).y) - terms - regularisation - p.k.nu_kappa * nu0(s) * s.qx.v;
   }
   double heat_y(double x, double y) const {
     const auto s = at(x, y);
@@ -390,7 +433,8 @@ struct Continuum13 {
                          2 * (-s.sxx.v * s.T.y + s.sxy.v * s.T.x) - T / n * (-s.sxx.v * s.n.y + s.sxy.v * s.n.x) -
                          (-s.sxx.v * div_y + s.sxy.v * div_x) / n + 2.5 * s.qy.v * s.v.y + 0.5 * s.qy.v * s.u.x +
                          1.5 * s.qx.v * s.v.x + 0.5 * s.qx.v * s.u.y;
-    return -((s.u * s.qy).x + (s.v * s.qy).y) - terms - p.k.nu_kappa * nu0(s) * s.qy.v;
+    const double regularisation = r13() ? 0.5 * (R_xy(s).x - R_xx(s).y) : 0.0;
+    return -((s.u * s.qy).x + (s.v * s.qy).y) - terms - regularisation - p.k.nu_kappa * nu0(s) * s.qy.v;
   }
   double face_flux(int axis, double fixed, double from, double to) const {
     static const double nodes[3] = {-std::sqrt(0.6), 0.0, std::sqrt(0.6)}, weights[3] = {5.0 / 9, 8.0 / 9, 5.0 / 9};
@@ -411,6 +455,7 @@ struct Continuum13 {
     const double q_in = in * (x_wall ? pt.qx.v : pt.qy.v);
     const double sigma_nn = x_wall ? pt.sxx.v : -pt.sxx.v;
     const WallKind kind = p.walls[wall / 2];
+    if (r13()) return r13_wall(wall, condition, pt, in, q_in, sigma_nn, kind);
     if (kind == WallKind::thermal) {
       if (condition == 0)
         return q_in - kinetic::thermal_wall_heat(pt.T.v, pt.p.v, -sigma_nn, p.wall_temperature[wall], p.k.a2);
@@ -423,22 +468,58 @@ struct Continuum13 {
       return q_in + kinetic::inelastic_wall_loss(pt.T.v, pt.p.v, sigma_nn, p.alpha_w, p.k.a2);
     return q_in;
   }
+  /// R13's wall conditions: 0 heat, 1 shear, 2 m_nnn, 3 R_nt; n inward, t = +x or +y.
+  double r13_wall(int wall, int condition, const Point& pt, double in, double q_in, double sigma_nn,
+                  WallKind kind) const {
+    namespace r = kinetic::r13;
+    const bool x_wall = wall < 2;
+    // The wall conditions take R_tt = -(nu_R_sigma / nu_R) T sigma_tt (grad13.hpp).
+    const double R_tt = p.k.nu_R_sigma / p.k.nu_R * pt.T.v * sigma_nn;
+    const double m_ttt = x_wall ? m_yyy(pt).v : m_xxx(pt).v, m_nnn = in * (x_wall ? m_xxx(pt).v : m_yyy(pt).v);
+    const double R_nt = in * R_xy(pt).v, sigma_nt = in * pt.sxy.v;
+    const double u_t = x_wall ? pt.v.v : pt.u.v, q_t = x_wall ? pt.qy.v : pt.qx.v;
+    const double T = pt.T.v, P = pt.p.v, Tw = p.wall_temperature[wall];
+    if (kind == WallKind::thermal) {
+      switch (condition) {
+        case 0: return q_in - r::thermal_wall_heat(T, P, -sigma_nn, R_tt, Tw, p.k.a2);
+        case 1:
+          return -sigma_nt - kinetic::thermal_wall_shear(T, P, u_t, q_t, p.k.a2) + r::thermal_wall_shear_m(T, m_ttt);
+        case 2: return m_nnn - r::thermal_wall_m_nnn(T, P, -sigma_nn, R_tt, Tw, p.k.a2);
+        default: return R_nt - r::thermal_wall_R_nt(T, P, u_t, q_t, m_ttt, sigma_nt, q_in, m_nnn);
+      }
+    }
+    const bool inelastic = kind == WallKind::inelastic;
+    switch (condition) {
+      case 0: return q_in + (inelastic ? r::inelastic_wall_loss(T, P, sigma_nn, R_tt, p.alpha_w, p.k.a2) : 0.0);
+      case 1: return -pt.sxy.v;
+      case 2: return m_nnn - (inelastic ? 0.5 * q_in : 0.0);
+      default:
+        return R_nt - (inelastic ? r::inelastic_wall_R_nt(T, P, u_t, q_t, m_ttt, p.alpha_w, q_in, m_nnn) : 0.0);
+    }
+  }
 };
 
-class Grad13Manufactured : public ::testing::TestWithParam<ManufacturedCase> {};
+/// The convergence order from grid k to grid k + 1 (twice the cells).
+double order(const std::vector<double>& e, int k) { return std::log2(e[k] / e[k + 1]); }
 
-TEST_P(Grad13Manufactured, SecondOrderForEveryWallType) {
-  const auto& mc = GetParam();
+/// The errors of the manufactured solution on 16^2, 32^2, 64^2: rms, largest, largest away
+/// from the box's corners.
+struct ManufacturedErrors {
+  std::vector<double> worst, rms, far, far_rms;
+};
+
+ManufacturedErrors manufactured_errors(const ManufacturedCase& mc, const std::string& model) {
   const Case c =
       parse_case("[physics]\nL_over_lambda = 4\nalpha = 0.9\nalpha_w = 0.6\n[walls]\nx = \"" + mc.walls_x +
-                     "\"\ny = \"" + mc.walls_y + "\"\n[continuum]\nwalls = \"kinetic\"\nmodel = \"grad13\"\n",
+                     "\"\ny = \"" + mc.walls_y + "\"\n[continuum]\nwalls = \"kinetic\"\nmodel = \"" + model + "\"\n",
                  "t");
   FlowProblem base = FlowProblem::from_case(c);
   base.cooling_frame = 0;  // a periodic box is steady here by the forcing
   base.wall_temperature = {1.0, 0.9, 1.0, 0.9};
   Exact exact;
   exact.L = base.Lx, exact.periodic_x = mc.walls_x == "periodic", exact.periodic_y = mc.walls_y == "periodic";
-  std::vector<double> worst, rms, far;
+  ManufacturedErrors errors;
+  auto& [worst, rms, far, far_rms] = errors;
   for (int cells : {16, 32, 64}) {
     FlowProblem p = base;
     const FlowGrid g{cells, cells, 8};
@@ -481,32 +562,61 @@ TEST_P(Grad13Manufactured, SecondOrderForEveryWallType) {
       w = std::max(w, e), squares += e * e;
     }
     worst.push_back(w), rms.push_back(std::sqrt(squares / g.size()));
-    double away = 0;  // away from the box's corners: more than L/8 from both walls of one
+    double away = 0, away_squares = 0;  // away from the box's corners: more than L/8 from both walls of one
+    std::size_t away_count = 0;
     for (std::size_t k = 0; k < g.size(); ++k) {
       const int ci = static_cast<int>(k / 8) % cells, cj = static_cast<int>(k / 8) / cells;
       const bool corner = std::min(ci, cells - ci) < cells / 8 && std::min(cj, cells - cj) < cells / 8;
-      if (!corner || exact.periodic_x) away = std::max(away, std::abs(solution.q[k] - start[k]));
+      if (corner && !exact.periodic_x) continue;
+      const double e = std::abs(solution.q[k] - start[k]);
+      away = std::max(away, e), away_squares += e * e, ++away_count;
     }
-    far.push_back(away);
-
+    far.push_back(away), far_rms.push_back(std::sqrt(away_squares / away_count));
   }
-  auto order = [](const std::vector<double>& e, int k) { return std::log2(e[k] / e[k + 1]); };
-  std::printf("%s: rms errors %.3e %.3e %.3e (orders %.3f %.3f), max %.3e %.3e %.3e (orders %.3f %.3f), "
-              "max away from corners %.3e %.3e %.3e (orders %.3f %.3f)\n",
-              mc.name.c_str(), rms[0], rms[1], rms[2], order(rms, 0), order(rms, 1), worst[0], worst[1], worst[2],
-              order(worst, 0), order(worst, 1), far[0], far[1], far[2], order(far, 0), order(far, 1));
+  const auto& e = errors;
+  std::printf("%s %s: rms errors %.3e %.3e %.3e (orders %.3f %.3f), max %.3e %.3e %.3e (orders %.3f %.3f), "
+              "max away from corners %.3e %.3e %.3e (orders %.3f %.3f), rms away from corners %.3e %.3e %.3e "
+              "(orders %.3f %.3f)\n",
+              model.c_str(), mc.name.c_str(), e.rms[0], e.rms[1], e.rms[2], order(e.rms, 0), order(e.rms, 1),
+              e.worst[0], e.worst[1], e.worst[2], order(e.worst, 0), order(e.worst, 1), e.far[0], e.far[1], e.far[2],
+              order(e.far, 0), order(e.far, 1), e.far_rms[0], e.far_rms[1], e.far_rms[2], order(e.far_rms, 0),
+              order(e.far_rms, 1));
+  return errors;
+}
+
+class Grad13Manufactured : public ::testing::TestWithParam<ManufacturedCase> {};
+
+TEST_P(Grad13Manufactured, SecondOrderForEveryWallType) {
+  const auto e = manufactured_errors(GetParam(), "grad13");
   // Second order in the rms; the largest errors, in the cells along the walls, fall at first
   // order or better (1.0 to 1.4 from 32^2 to 64^2 with walls on both axes): the wall values
   // and the one-sided closures there carry O(h) truncation into a system without the
   // smoothing of Navier-Stokes (docs/continuum.md).
-  EXPECT_GT(order(rms, 1), 1.75);
-  EXPECT_LT(order(rms, 1), 3.0);
-  EXPECT_GT(order(worst, 1), 0.9);
-  EXPECT_LT(worst[2], 2e-3);
+  EXPECT_GT(order(e.rms, 1), 1.75);
+  EXPECT_LT(order(e.rms, 1), 3.0);
+  EXPECT_GT(order(e.worst, 1), 0.9);
+  EXPECT_LT(e.worst[2], 2e-3);
 }
 
 INSTANTIATE_TEST_SUITE_P(Walls, Grad13Manufactured,
                          ::testing::ValuesIn(zerog::testing::kManufacturedWalls),
+                         [](const auto& info) { return info.param.name; });
+
+class R13Manufactured : public ::testing::TestWithParam<ManufacturedCase> {};
+
+TEST_P(R13Manufactured, SecondOrderAwayFromTheCorners) {
+  // Measured from 32^2 to 64^2, away from the box's corners: rms orders 1.81 to 2.00, the
+  // largest errors at 1.64 to 1.92. The corners, where a thermal wall's slip meets a
+  // sidewall's conditions, hold the largest errors: with elastic sides they fall at order
+  // 0.85 and take the overall rms to 1.75 (docs/continuum.md).
+  const auto e = manufactured_errors(GetParam(), "r13");
+  EXPECT_GT(order(e.far_rms, 1), 1.75);
+  EXPECT_LT(order(e.far_rms, 1), 3.0);
+  EXPECT_GT(order(e.far, 1), 1.5);
+  EXPECT_LT(e.worst[2], 2e-3);
+}
+
+INSTANTIATE_TEST_SUITE_P(Walls, R13Manufactured, ::testing::ValuesIn(zerog::testing::kManufacturedWalls),
                          [](const auto& info) { return info.param.name; });
 
 }  // namespace

@@ -176,7 +176,7 @@ void continue_to_one(SteadySolver& solver, std::vector<double>& q, FlowSolution&
 }  // namespace
 
 FlowSolution solve_flow(const FlowProblem& p, const Case& c, const FlowGrid& g, const std::vector<double>* start) {
-  check_flow_grid(g);
+  check_flow_grid(p, g);
   if (!p.driven() && p.forcing.empty())  // a manufactured solution's forcing is a source too
     throw InputError(
         fmt::format("{}: walls.x = \"{}\", walls.y = \"{}\": a steady flow needs a pair of thermal walls "
@@ -196,7 +196,7 @@ FlowSolution solve_flow(const FlowProblem& p, const Case& c, const FlowGrid& g, 
     solution.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
     return std::move(solution);
   };
-  if (p.model == FlowModel::grad13 && !start) {
+  if (p.thirteen_moments() && !start) {
     // From the steady Navier-Stokes flow with the same walls: its stress and heat flux are
     // the 13-moment unknowns to first order in the Knudsen number. Where Newton fails from
     // there: from the flow without sidewall loss and gravity, continued in both.

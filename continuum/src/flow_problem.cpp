@@ -18,14 +18,19 @@ void check(PetscErrorCode code, const char* what) { check_petsc(code, what); }
 
 }  // namespace
 
-void check_flow_grid(const FlowGrid& g) {
-  if (g.nx < kMinContinuumCells || g.ny < kMinContinuumCells)
-    throw InputError(fmt::format("continuum.grid = [{}, {}]: the discretisation needs at least {} cells a side", g.nx,
-                                 g.ny, kMinContinuumCells));
+void check_flow_grid(const FlowProblem& p, const FlowGrid& g) {
+  // R13's wall conditions read the cells at depths 1 to 3, which must not reach the far wall.
+  auto least_along = [&](WallKind walls) {
+    return p.model == FlowModel::r13 && walls != WallKind::periodic ? 6 : kMinContinuumCells;
+  };
+  const int least = std::max(least_along(p.walls[0]), least_along(p.walls[1]));
+  if (g.nx < least_along(p.walls[0]) || g.ny < least_along(p.walls[1]))
+    throw InputError(fmt::format("continuum.grid = [{}, {}]: the discretisation needs at least {} cells a side{}", g.nx,
+                                 g.ny, least, p.model == FlowModel::r13 ? " with continuum.model = \"r13\"" : ""));
 }
 
 FlowGrid FlowProblem::grid(const std::array<int, 2>& cells) const {
-  return {cells[0], cells[1], model == FlowModel::grad13 ? 8 : 4};
+  return {cells[0], cells[1], thirteen_moments() ? 8 : 4};
 }
 
 FlowProblem FlowProblem::from_case(const Case& c) {
@@ -39,12 +44,16 @@ FlowProblem FlowProblem::from_case(const Case& c) {
     throw RuntimeFailure(fmt::format("no Navier-Stokes transport at alpha = {}: {}", c.physics.alpha, why));
   p.rate_unit = 1.0 / c.derived.lambda_sigma;
   p.wall_model = c.continuum.walls;
-  p.model = c.continuum.model == "grad13" ? FlowModel::grad13 : FlowModel::navier_stokes;
+  p.model = c.continuum.model == "grad13" ? FlowModel::grad13
+            : c.continuum.model == "r13"  ? FlowModel::r13
+                                          : FlowModel::navier_stokes;
+  // The regularisation smooths the moments itself: the grid-scale damping is Grad13's alone.
+  if (p.model == FlowModel::r13) p.moment_damping = 0;
   const bool walls = c.walls.x != WallKind::periodic || c.walls.y != WallKind::periodic;
-  if (p.model == FlowModel::grad13 && walls && p.wall_model != ContinuumWalls::kinetic)
-    throw InputError(fmt::format("{}: continuum.model = \"grad13\" with continuum.walls = \"fixed\": the 13-moment "
+  if (p.thirteen_moments() && walls && p.wall_model != ContinuumWalls::kinetic)
+    throw InputError(fmt::format("{}: continuum.model = \"{}\" with continuum.walls = \"fixed\": the 13-moment "
                                  "model takes its wall conditions from the kinetic theory; accepted: "
-                                 "continuum.walls = \"kinetic\"", c.source));
+                                 "continuum.walls = \"kinetic\"", c.source, c.continuum.model));
   // g in sigma / tau^2 = g T0 / (m sigma) = g lambda_sigma T0 / (m lambda).
   p.gravity = c.physics.gravity * c.derived.lambda_sigma;
   if (!p.driven()) {
@@ -66,7 +75,7 @@ FlowProblem FlowProblem::from_case(const Case& c) {
 }
 
 std::vector<double> flow_residual(const FlowProblem& p, const FlowGrid& g, const std::vector<double>& q) {
-  check_flow_grid(g);
+  check_flow_grid(p, g);
   std::vector<double> F(g.size());
   auto read = [&](std::size_t index) { return q[index]; };
   with_model<double>(p, g, read, [&](const auto& eq) {
@@ -116,7 +125,7 @@ std::vector<double> grad13_from_navier_stokes(const FlowProblem& grad13, const F
 }
 
 std::vector<double> flow_base_state(const FlowProblem& p, const Case& c, const FlowGrid& g) {
-  check_flow_grid(g);
+  check_flow_grid(p, g);
   if (g.fields == 8) return grad13_from_navier_stokes(p, g, flow_base_state(p, c, {g.nx, g.ny, 4}));
   std::vector<double> q(g.size(), 0.0);
   for (int j = 0; j < g.ny; ++j)
@@ -146,7 +155,7 @@ std::pair<PetscInt, PetscInt> owned_rows(PetscInt size) {
 }
 
 Sparsity flow_sparsity(const FlowProblem& p, const FlowGrid& g, const std::vector<double>& q) {
-  check_flow_grid(g);
+  check_flow_grid(p, g);
   Sparsity s;
   std::tie(s.start, s.end) = owned_rows(static_cast<PetscInt>(g.size()));
   std::vector<std::size_t> seen;
@@ -239,7 +248,7 @@ std::vector<double> gather(Vec v) {
 }
 
 std::vector<JacobianEntry> flow_jacobian(const FlowProblem& p, const FlowGrid& g, const std::vector<double>& q) {
-  check_flow_grid(g);
+  check_flow_grid(p, g);
   std::vector<std::size_t> seen;
   auto record = [&](std::size_t index) {
     seen.push_back(index);
@@ -261,7 +270,7 @@ std::vector<JacobianEntry> flow_jacobian(const FlowProblem& p, const FlowGrid& g
 }
 
 double flow_jacobian_error(const FlowProblem& p, const FlowGrid& g, const std::vector<double>& q) {
-  check_flow_grid(g);
+  check_flow_grid(p, g);
   double difference = 0, norm = 0;
   std::vector<double> plus = q, minus = q;
   std::vector<std::vector<double>> analytic(g.size(), std::vector<double>(g.size(), 0.0));

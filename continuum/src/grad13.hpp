@@ -23,10 +23,11 @@ class Grad13 : public Staggered<Grad13<S, Read>, S, Read> {
   using Base::p_, Base::g_, Base::hx_, Base::hy_, Base::px_, Base::py_;
   using Base::get, Base::positive, Base::wall_face_x, Base::wall_face_y, Base::along, Base::tangent_step, Base::kind,
       Base::cell, Base::at_depth, Base::periodic_along, Base::forcing;
+  bool r13_;  ///< the regularised equations (model "r13") rather than Grad's
 
  public:
   using Base::n, Base::T, Base::pressure;
-  Grad13(const FlowProblem& p, const FlowGrid& g, Read read) : Base(p, g, read) {}
+  Grad13(const FlowProblem& p, const FlowGrid& g, Read read) : Base(p, g, read), r13_(p.model == FlowModel::r13) {}
 
   S row(std::size_t r) const {
     const auto [field, at] = this->locate(r);
@@ -90,6 +91,105 @@ class Grad13 : public Staggered<Grad13<S, Read>, S, Read> {
     return rate * density * sqrt(temperature);
   }
 
+  // --- R13: the next moments by their gradient closures ------------------------------------
+  // Linear in sigma and q, with their products with the gradients of n and T (docs/continuum.md):
+  //   m_ijk = -(3 T n / nu_m) d_<i (sigma_jk / n)>,
+  //   R_ij  = -(6 n / nu_R) d_<i (T q_j / n)> - (nu_R_sigma / nu_R) T sigma_ij,
+  // nu = nu* n sqrt(T) (so that m = -(3 sqrt(T) / nu_m*) d_<i (sigma_jk / n)>, ...); in 2D
+  // m_xyy = -m_xxx, m_xxy = -m_yyy, R_yy = -R_xx. The scalar Delta = <C^4> - 8 n T^2 (1 + a2)
+  // is left out: its gradient term failed the manufactured-solution test (docs/continuum.md).
+  /// Averages at faces and corners differ from the exact values by O(h^2) terms that the
+  /// second derivatives of R13 would turn into O(1) ones if the wall values had other ones:
+  /// so a wall value continues the interior averages (at h, 2h, 3h from the wall,
+  /// quadratically), with the same O(h^2) term.
+  static S from_interior(const S& v1, const S& v2, const S& v3) { return 3.0 * v1 - 3.0 * v2 + v3; }
+  /// n at corner (i, j): the four cells' mean.
+  S corner_density(int i, int j) const {
+    const bool xwall = wall_face_x(i), ywall = wall_face_y(j);
+    if (xwall && ywall) return n(i == 0 ? 0 : g_.nx - 1, j == 0 ? 0 : g_.ny - 1);
+    auto at = [&](int a, int b) { return 0.25 * (n(a - 1, b - 1) + n(a, b - 1) + n(a - 1, b) + n(a, b)); };
+    if (ywall) {
+      auto v = [&](int d) { return at(i, j == 0 ? d : g_.ny - d); };
+      return from_interior(v(1), v(2), v(3));
+    }
+    if (xwall) {
+      auto v = [&](int d) { return at(i == 0 ? d : g_.nx - d, j); };
+      return from_interior(v(1), v(2), v(3));
+    }
+    return at(i, j);
+  }
+  /// T / n of a cell, and on x-face f of row j / y-face f of column i (the two cells' mean).
+  S weight(int i, int j) const { return T(i, j) / n(i, j); }
+  S weight_x(int f, int j) const {
+    auto at = [&](int a) { return 0.5 * (weight(a - 1, j) + weight(a, j)); };
+    if (!wall_face_x(f)) return at(f);
+    auto v = [&](int d) { return at(f == 0 ? d : g_.nx - d); };
+    return from_interior(v(1), v(2), v(3));
+  }
+  S weight_y(int i, int f) const {
+    auto at = [&](int a) { return 0.5 * (weight(i, a - 1) + weight(i, a)); };
+    if (!wall_face_y(f)) return at(f);
+    auto v = [&](int d) { return at(f == 0 ? d : g_.ny - d); };
+    return from_interior(v(1), v(2), v(3));
+  }
+  /// m_xxx on x-face f of row j; on a wall its wall condition.
+  S Mx(int f, int j) const {
+    using std::sqrt;
+    if (wall_face_x(f)) return f == 0 ? wall_m_nnn(0, j) : -wall_m_nnn(1, j);
+    const S Tf = 0.5 * (T(f - 1, j) + T(f, j));
+    const S d_sxx = (Sxx(f, j) / n(f, j) - Sxx(f - 1, j) / n(f - 1, j)) / hx_;
+    const S d_sxy = (Sxy(f, j + 1) / corner_density(f, j + 1) - Sxy(f, j) / corner_density(f, j)) / hy_;
+    return -1.5 * sqrt(Tf) / p_.k.nu_m * (d_sxx - d_sxy);
+  }
+  /// m_yyy on y-face f of column i; on a wall its wall condition.
+  S My(int i, int f) const {
+    using std::sqrt;
+    if (wall_face_y(f)) return f == 0 ? wall_m_nnn(2, i) : -wall_m_nnn(3, i);
+    const S Tf = 0.5 * (T(i, f - 1) + T(i, f));
+    const S d_sxx = (Sxx(i, f) / n(i, f) - Sxx(i, f - 1) / n(i, f - 1)) / hy_;
+    const S d_sxy = (Sxy(i + 1, f) / corner_density(i + 1, f) - Sxy(i, f) / corner_density(i, f)) / hx_;
+    return 1.5 * sqrt(Tf) / p_.k.nu_m * (d_sxx + d_sxy);
+  }
+  /// R_xx at the centre of cell (i, j).
+  S Rxx(int i, int j) const {
+    using std::sqrt;
+    const S Tc = T(i, j);
+    const S d_x = (weight_x(i + 1, j) * Qx(i + 1, j) - weight_x(i, j) * Qx(i, j)) / hx_;
+    const S d_y = (weight_y(i, j + 1) * Qy(i, j + 1) - weight_y(i, j) * Qy(i, j)) / hy_;
+    return -3.0 / (p_.k.nu_R * sqrt(Tc)) * (d_x - d_y) - p_.k.nu_R_sigma / p_.k.nu_R * Tc * Sxx(i, j);
+  }
+  /// R_xy at corner (i, j); on a wall its wall condition, zero at the box's corners.
+  S Rxy(int i, int j) const {
+    using std::sqrt;
+    const bool xwall = wall_face_x(i), ywall = wall_face_y(j);
+    if (xwall && ywall) return S(0.0);
+    if (ywall) return j == 0 ? wall_R_nt(2, i) : -wall_R_nt(3, i);
+    if (xwall) return i == 0 ? wall_R_nt(0, j) : -wall_R_nt(1, j);
+    const S Tc = 0.25 * (T(i - 1, j - 1) + T(i, j - 1) + T(i - 1, j) + T(i, j));
+    const S d_x = (weight_y(i, j) * Qy(i, j) - weight_y(i - 1, j) * Qy(i - 1, j)) / hx_;
+    const S d_y = (weight_x(i, j) * Qx(i, j) - weight_x(i, j - 1) * Qx(i, j - 1)) / hy_;
+    return -3.0 / (p_.k.nu_R * sqrt(Tc)) * (d_x + d_y) -
+           p_.k.nu_R_sigma / p_.k.nu_R * Tc * Sxy(i, j);
+  }
+  /// The gas at a wall gives R13's even moments there. The gradient part of R_tt is left out
+  /// of the wall conditions (docs/continuum.md: its wall value comes only from cells whose own
+  /// values depend on the condition, and the extrapolations tried were inconsistent or
+  /// unstable); R_tt keeps its part in sigma_tt.
+  template <class At>
+  S at_depth_of(int wall, int k, int d, At at) const {
+    const auto [i, j] = cell(wall, k, d);
+    return at(i, j);
+  }
+  /// m_ttt at wall corner c (t along +x or +y): m_yyy on the y-faces of an x-wall's line,
+  /// m_xxx on the x-faces of a y-wall's, extrapolated linearly from the faces at 3h/2 and
+  /// 5h/2 (the first face's value reads the wall's sigma_tn, which reads m_ttt).
+  S wall_m_ttt(int wall, int c) const {
+    auto m = [&](int d) {
+      return at_depth_of(wall, c, d, [&](int i, int j) { return wall < 2 ? My(i, j) : Mx(i, j); });
+    };
+    return 2.5 * m(1) - 1.5 * m(2);
+  }
+
   // --- walls ------------------------------------------------------------------------------
   /// The gas at wall face k, extrapolated from the first three cells: T, p and sigma_nn.
   struct WallGas {
@@ -106,10 +206,23 @@ class Grad13 : public Staggered<Grad13<S, Read>, S, Read> {
   /// 5h/2 from the wall): quadratic extrapolation, third order, so that a flux through the
   /// wall computed from it is a second-order difference.
   static S to_wall(const S& v0, const S& v1, const S& v2) { return (15.0 * v0 - 10.0 * v1 + 3.0 * v2) / 8.0; }
+  /// R13: R_tt at the wall, its part in sigma: -(nu_R_sigma / nu_R) T sigma_tt.
+  S wall_R_tt(const WallGas& gas) const { return p_.k.nu_R_sigma / p_.k.nu_R * gas.T * gas.sigma_nn; }
   /// The heat flux into the gas through wall face k.
   S wall_heat_in(int wall, int k) const {
     const WallGas gas = wall_gas(wall, k);
     const S g(forcing(wall, 0, (k + 0.5) * tangent_step(wall)));
+    if (r13_) {
+      const S R_tt = wall_R_tt(gas);
+      switch (kind(wall)) {
+        case WallKind::thermal:
+          return kinetic::r13::thermal_wall_heat(gas.T, gas.p, -gas.sigma_nn, R_tt, p_.wall_temperature[wall], p_.k.a2) +
+                 g;
+        case WallKind::inelastic:
+          return g - kinetic::r13::inelastic_wall_loss(gas.T, gas.p, gas.sigma_nn, R_tt, p_.alpha_w, p_.k.a2);
+        default: return S(g);
+      }
+    }
     switch (kind(wall)) {
       case WallKind::thermal:
         return kinetic::thermal_wall_heat(gas.T, gas.p, -gas.sigma_nn, p_.wall_temperature[wall], p_.k.a2) + g;
@@ -118,24 +231,61 @@ class Grad13 : public Staggered<Grad13<S, Read>, S, Read> {
       default: return g;
     }
   }
+  /// R13: m_nnn (n into the gas) at wall face k.
+  S wall_m_nnn(int wall, int k) const {
+    const S g(forcing(wall, 2, (k + 0.5) * tangent_step(wall)));
+    switch (kind(wall)) {
+      case WallKind::thermal: {
+        const WallGas gas = wall_gas(wall, k);
+        return kinetic::r13::thermal_wall_m_nnn(gas.T, gas.p, -gas.sigma_nn, wall_R_tt(gas), p_.wall_temperature[wall],
+                                                p_.k.a2) + g;
+      }
+      case WallKind::inelastic: return 0.5 * wall_heat_in(wall, k) + g;  // exact: <C_n C_t^2> = 0
+      default: return g;
+    }
+  }
+  /// R13: R_nt (t along +x or +y) at wall corner c.
+  S wall_R_nt(int wall, int c) const {
+    const double g = forcing(wall, 3, c * tangent_step(wall));
+    if (kind(wall) == WallKind::elastic) return S(g);
+    const Corner at = corner_gas(wall, c);
+    const S m_ttt = wall_m_ttt(wall, c);
+    const int count = along(wall);
+    const int a = periodic_along(wall) ? (c - 1 + count) % count : c - 1, b = periodic_along(wall) ? c % count : c;
+    const S q_n = 0.5 * (wall_heat_in(wall, a) + wall_heat_in(wall, b));
+    const S m_nnn = 0.5 * (wall_m_nnn(wall, a) + wall_m_nnn(wall, b));
+    if (kind(wall) == WallKind::inelastic)
+      return kinetic::r13::inelastic_wall_R_nt(at.T, at.p, at.u_t, at.q_t, m_ttt, p_.alpha_w, q_n, m_nnn) + g;
+    const double low_wall = wall % 2 == 0 ? 1.0 : -1.0;
+    const S sigma_nt = low_wall * Sxy(wall < 2 ? (wall == 0 ? 0 : g_.nx) : c, wall < 2 ? c : (wall == 2 ? 0 : g_.ny));
+    return kinetic::r13::thermal_wall_R_nt(at.T, at.p, at.u_t, at.q_t, m_ttt, sigma_nt, q_n, m_nnn) + g;
+  }
   /// sigma_xy at corner c of a wall: zero at slip walls (v_t is kept in a collision), the slip
   /// and creep condition at thermal walls with u_t and q_t extrapolated to the wall.
   S wall_shear_stress(int wall, int c) const {
     const double g = forcing(wall, 1, c * tangent_step(wall));
     const double low_wall = wall % 2 == 0 ? 1.0 : -1.0;  // sigma_xy = sigma_tn at low walls
     if (kind(wall) != WallKind::thermal) return S(-g);
+    const Corner at = corner_gas(wall, c);
+    S sigma_tn = -kinetic::thermal_wall_shear(at.T, at.p, at.u_t, at.q_t, p_.k.a2) - g;
+    if (r13_) sigma_tn += kinetic::r13::thermal_wall_shear_m(at.T, wall_m_ttt(wall, c));
+    return low_wall * sigma_tn;
+  }
+  /// The gas at wall corner c: T and p (mean of the two faces beside it), u_t and q_t
+  /// extrapolated along the corner's line.
+  struct Corner {
+    S T, p, u_t, q_t;
+  };
+  Corner corner_gas(int wall, int c) const {
     const int count = along(wall);
     const int a = periodic_along(wall) ? (c - 1 + count) % count : c - 1, b = periodic_along(wall) ? c % count : c;
     const WallGas A = wall_gas(wall, a), B = wall_gas(wall, b);
-    const S Tc = 0.5 * (A.T + B.T), pc = 0.5 * (A.p + B.p);
     auto tangential = [&](int field, int d) {  // u_t or q_t on the corner's line, depth d
       const auto [i, j] = cell(wall, 0, d);
       return wall < 2 ? get(field + 1, i, c) : get(field, c, j);
     };
-    const S u_t = to_wall(tangential(1, 0), tangential(1, 1), tangential(1, 2));
-    const S q_t = to_wall(tangential(6, 0), tangential(6, 1), tangential(6, 2));
-    const S sigma_tn = -kinetic::thermal_wall_shear(Tc, pc, u_t, q_t, p_.k.a2) - g;
-    return low_wall * sigma_tn;
+    return {0.5 * (A.T + B.T), 0.5 * (A.p + B.p), to_wall(tangential(1, 0), tangential(1, 1), tangential(1, 2)),
+            to_wall(tangential(6, 0), tangential(6, 1), tangential(6, 2))};
   }
 
   // --- derivatives and averages -----------------------------------------------------------
@@ -215,7 +365,10 @@ class Grad13 : public Staggered<Grad13<S, Read>, S, Read> {
     const S s = Sxx(i, j);
     const S source = pressure(i, j) * normal_strain(i, j) + s * this->divergence(i, j) + rotation;
     const S rate = nu(n(i, j), T(i, j), p_.k.nu_eta);
-    return -transport - source - rate * s + p_.cooling_frame * s +
+    // R13: d_k m_xxk = d_x m_xxx - d_y m_yyy.
+    const S regularisation =
+        r13_ ? (Mx(i + 1, j) - Mx(i, j)) / hx_ - (My(i, j + 1) - My(i, j)) / hy_ : S(0.0);
+    return -transport - regularisation - source - rate * s + p_.cooling_frame * s +
            damped(rate, damping(i, j, false, false, [&](int a, int b) { return Sxx(a, b); }));
   }
   S stress_xy_equation(int i, int j) const {
@@ -238,7 +391,10 @@ class Grad13 : public Staggered<Grad13<S, Read>, S, Read> {
     const S s = Sxy(i, j);
     const S source = pc * corner_shear(i, j) - sxx * corner_rotation(i, j) + s * div;
     const S rate = nu(nc, Tc, p_.k.nu_eta);
-    return -transport - source - rate * s + p_.cooling_frame * s +
+    // R13: d_k m_xyk = -d_x m_yyy - d_y m_xxx.
+    const S regularisation =
+        r13_ ? -(My(i, j) - My(i - 1, j)) / hx_ - (Mx(i, j) - Mx(i, j - 1)) / hy_ : S(0.0);
+    return -transport - regularisation - source - rate * s + p_.cooling_frame * s +
            damped(rate, damping(i, j, true, true, [&](int a, int b) { return Sxy(a, b); }));
   }
 
@@ -292,7 +448,10 @@ class Grad13 : public Staggered<Grad13<S, Read>, S, Read> {
     auto along_x = [&](int c) { return 0.5 * (U(c, j) + U(c + 1, j)) * 0.5 * (q_at(c) + q_at(c + 1)); };
     const S advection = (along_x(i) - along_x(i - 1)) / hx_ + (along_y(j + 1) - along_y(j)) / hy_;
     const S q = get(6, i, j), rate = nu(nf, Tf, p_.k.nu_kappa);
-    return -advection - heat_terms(h) - rate * q + 1.5 * p_.cooling_frame * q +
+    // R13: d_k R_xk / 2.
+    const S regularisation =
+        r13_ ? 0.5 * ((Rxx(i, j) - Rxx(i - 1, j)) / hx_ + (Rxy(i, j + 1) - Rxy(i, j)) / hy_) : S(0.0);
+    return -advection - heat_terms(h) - regularisation - rate * q + 1.5 * p_.cooling_frame * q +
            damped(rate, damping(i, j, true, false, [&](int a, int b) { return Qx(a, b); }));
   }
   S heat_y_equation(int i, int j) const {
@@ -327,7 +486,10 @@ class Grad13 : public Staggered<Grad13<S, Read>, S, Read> {
     };
     const S advection = (along_y(j) - along_y(j - 1)) / hy_ + (along_x(i + 1) - along_x(i)) / hx_;
     const S q = get(7, i, j), rate = nu(nf, Tf, p_.k.nu_kappa);
-    return -advection - heat_terms(h) - rate * q + 1.5 * p_.cooling_frame * q +
+    // R13: d_k R_yk / 2, R_yy = -R_xx.
+    const S regularisation =
+        r13_ ? 0.5 * ((Rxy(i + 1, j) - Rxy(i, j)) / hx_ - (Rxx(i, j) - Rxx(i, j - 1)) / hy_) : S(0.0);
+    return -advection - heat_terms(h) - regularisation - rate * q + 1.5 * p_.cooling_frame * q +
            damped(rate, damping(i, j, false, true, [&](int a, int b) { return Qy(a, b); }));
   }
 };

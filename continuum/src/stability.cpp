@@ -106,7 +106,7 @@ double field_content(const FlowGrid& g, const std::vector<double>& q, int field)
 }  // namespace
 
 Spectrum solve_stability(const FlowProblem& p, const FlowGrid& g, const std::vector<double>& base, int nev) {
-  check_flow_grid(g);
+  check_flow_grid(p, g);
   const auto start_time = std::chrono::steady_clock::now();
   // A in 1/tau, so that eigenvalues and the -stab_eps_target option are growth rates in 1/tau.
   Mat A = assemble_jacobian(p, g, base, p.rate_unit);

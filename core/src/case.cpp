@@ -370,8 +370,9 @@ Case parse_case(std::string_view text, std::string source, const std::vector<Ove
     c.continuum.sonine = *sonine;
   }
   if (auto model = continuum.string("model")) {
-    if (*model != "navier-stokes" && *model != "grad13")
-      continuum.fail("model", "accepted \"navier-stokes\" or \"grad13\" (Grad's 13-moment equations)");
+    if (*model != "navier-stokes" && *model != "grad13" && *model != "r13")
+      continuum.fail("model", "accepted \"navier-stokes\", \"grad13\" (Grad's 13-moment equations) or \"r13\" "
+                              "(the regularised 13-moment equations)");
     c.continuum.model = *model;
   }
   if (auto walls = continuum.string("walls")) {

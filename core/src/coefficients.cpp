@@ -20,6 +20,12 @@ TransportCoefficients transport_coefficients(double alpha) {
   c.kappa = 0.5 * (1.0 + 2.0 * c.a2) / (c.nu_kappa - 2.0 * c.zeta);
   c.mu = (2.0 * c.zeta * c.kappa + c.a2) / (2.0 * c.nu_kappa - 3.0 * c.zeta);
   c.kappa_minus_mu = c.kappa - c.mu;
+  // Derived for this code (docs/continuum.md): the linearised collision integrals of the
+  // 2D Grad-type distribution of each moment; with the same nu0 they return nu_eta*,
+  // nu_kappa* and zeta* above at a2 = 0.
+  c.nu_m = 3.0 * (7.0 - 3.0 * a) * (1.0 + a) / 16.0;
+  c.nu_R = (1.0 + a) * (95.0 - 69.0 * a + 18.0 * a * a - 10.0 * a * a * a) / 64.0;
+  c.nu_R_sigma = -(1.0 + a) * (10.0 * a * a * a - 18.0 * a * a - 3.0 * a + 9.0) / 8.0;
   return c;
 }
 

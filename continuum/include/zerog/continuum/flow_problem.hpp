@@ -22,6 +22,7 @@ namespace zerog::continuum {
 enum class FlowModel {
   navier_stokes,  ///< n, u, T; stress and heat flux by the Navier-Stokes laws
   grad13,         ///< n, u, T, sigma_xx = -sigma_yy, sigma_xy, q_x, q_y: Grad's 13-moment equations
+  r13,            ///< the same unknowns: the regularised 13-moment equations (gradient closures of the next moments)
 };
 
 struct FlowGrid;
@@ -60,6 +61,8 @@ struct FlowProblem {
 
   /// Throws InputError for a box with neither thermal walls nor a homogeneous state.
   static FlowProblem from_case(const Case& c);
+  /// Whether the stress and the heat flux are unknowns (Grad13 and R13).
+  bool thirteen_moments() const { return model != FlowModel::navier_stokes; }
   bool driven() const { return walls[0] == WallKind::thermal || walls[1] == WallKind::thermal; }
   /// Whether u = 0 with the hydrostatic base state solves F = 0 (Navier-Stokes, fixed walls,
   /// no gravity).
@@ -111,7 +114,8 @@ double flow_jacobian_error(const FlowProblem& p, const FlowGrid& g, const std::v
 std::vector<double> grad13_from_navier_stokes(const FlowProblem& grad13, const FlowGrid& grid,
                                               const std::vector<double>& navier_stokes);
 
-/// Throws InputError for a grid the discretisation does not cover (fewer than 4 cells a side).
-void check_flow_grid(const FlowGrid& g);
+/// Throws InputError for a grid the discretisation does not cover (fewer than 4 cells a side,
+/// 6 for R13).
+void check_flow_grid(const FlowProblem& p, const FlowGrid& g);
 
 }  // namespace zerog::continuum

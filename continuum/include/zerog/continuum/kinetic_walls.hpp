@@ -59,4 +59,68 @@ R inelastic_wall_loss(R T, R p, R sigma_nn, double alpha_w, double a2) {
          (8.0 / (5.0 + 3.0 * alpha_w * alpha_w));
 }
 
+/// The same conditions for the regularised 13-moment (R13) distribution, which adds to the
+/// one above the next moments m_ijk = <C_<i C_j C_k>> and R_ij = <C^2 C_<i C_j>> - 6 T sigma_ij:
+///   + m_ijk C_i C_j C_k / (6 p T^2) + R_ij C_i C_j (C^2 / (2 T) - 3) / (12 p T^2),
+/// linear in every non-equilibrium quantity (u_t included; R_nt also keeps the products of u_t
+/// with q_n and m_nnn). Besides u_n, sigma_tn and q_n a wall then sets m_nnn and R_nt, the
+/// moments v_n^3 and v_n v_t v^2 (docs/continuum.md, which also gives the terms of the scalar
+/// Delta = <C^4> - 8 n T^2 (1 + a2) that the model leaves out).
+namespace r13 {
+
+/// Thermal wall: the heat flux into the gas, thermal_wall_heat above plus the R_tt term.
+template <class R>
+R thermal_wall_heat(R T, R p, R sigma_tt, R R_tt, double T_w, double a2) {
+  using std::sqrt;
+  return kinetic::thermal_wall_heat(T, p, sigma_tt, T_w, a2) +
+         sqrt(2.0 / (std::numbers::pi * T)) / (384.0 * T) * R_tt * (40.0 * T + 24.0 * T_w);
+}
+
+/// Thermal wall: the term m_ttt adds to sigma_tn (thermal_wall_shear gives minus the rest).
+template <class R>
+R thermal_wall_shear_m(R T, R m_ttt) {
+  using std::sqrt;
+  return sqrt(2.0 / (std::numbers::pi * T)) * 0.5 * m_ttt;
+}
+
+/// Thermal wall: m_nnn.
+template <class R>
+R thermal_wall_m_nnn(R T, R p, R sigma_tt, R R_tt, double T_w, double a2) {
+  using std::sqrt;
+  return sqrt(2.0 / (std::numbers::pi * T)) / (768.0 * T) *
+         (R_tt * (72.0 * T - 8.0 * T_w) + 24.0 * a2 * p * T * (3.0 * T + T_w) + 192.0 * p * T * (T - T_w) +
+          T * (864.0 * T + 96.0 * T_w) * sigma_tt);
+}
+
+/// Thermal wall: R_nt, given the wall's sigma_nt, q_n and m_nnn. The last term, a product of
+/// the slip with q_n and m_nnn, is the difference between the moments in the wall's frame
+/// and the gas's (it matters where q_n is not small: at a thermal wall it is of order one).
+template <class R>
+R thermal_wall_R_nt(R T, R p, R u_t, R q_t, R m_ttt, R sigma_nt, R q_n, R m_nnn) {
+  using std::sqrt;
+  return -6.0 * T * sigma_nt - sqrt(2.0 * T / std::numbers::pi) * (20.0 * p * u_t - 14.0 * m_ttt + 15.0 * q_t) / 4.0 +
+         u_t * (-3.0 * q_n + 2.0 * m_nnn);
+}
+
+/// Inelastic smooth wall: the energy it takes. With m_ntt = -q_n / 2, exact for a smooth
+/// wall (<v_n v_t^2> = 0: v_t is kept and the flux of v_n reverses), the normal energy flux
+/// is all of q_n:
+///   loss = (1 - alpha_w^2) p sqrt(T / (2 pi)) [1 + 3 a2 / 8 + 3 sigma_nn / (2 p) - R_tt / (8 p T)] * 2 / (1 + alpha_w^2).
+template <class R>
+R inelastic_wall_loss(R T, R p, R sigma_nn, R R_tt, double alpha_w, double a2) {
+  return maxwellian_wall_loss(T, p, alpha_w) * (1.0 + 3.0 * a2 / 8.0 + 1.5 * sigma_nn / p - R_tt / (8.0 * p * T)) *
+         (2.0 / (1.0 + alpha_w * alpha_w));
+}
+
+/// Inelastic smooth wall: R_nt (sigma_nt = 0 there), with the slip's products as above.
+template <class R>
+R inelastic_wall_R_nt(R T, R p, R u_t, R q_t, R m_ttt, double alpha_w, R q_n, R m_nnn) {
+  using std::sqrt;
+  const double e = 1.0 - alpha_w * alpha_w, d = 3.0 + alpha_w * alpha_w;
+  return -e * sqrt(2.0 * T / std::numbers::pi) * (4.0 * p * u_t - 6.0 * m_ttt + 3.0 * q_t) / d +
+         u_t * (-3.0 * q_n + (2.0 + 4.0 * e / d) * m_nnn);
+}
+
+}  // namespace r13
+
 }  // namespace zerog::continuum::kinetic

@@ -68,7 +68,7 @@ inline constexpr int kMinContinuumCells = 4;
 struct ContinuumSettings {
   std::array<int, 2> grid{64, 64};
   std::string sonine = "standard";
-  std::string model = "navier-stokes";  ///< or "grad13"
+  std::string model = "navier-stokes";  ///< or "grad13", "r13"
   ContinuumWalls walls = ContinuumWalls::fixed;
 };
 

@@ -18,6 +18,13 @@ struct TransportCoefficients {
   double kappa = 1.0;     ///< thermal conductivity kappa*
   double mu = 0.0;        ///< diffusive heat conductivity mu*
   double kappa_minus_mu = 1.0;  ///< effective conductivity of the base state at uniform p
+  /// The R13 closures' collision frequencies (in nu0, linearised about the Maxwellian) of
+  /// m_ijk = <C_<i C_j C_k>> and R_ij = <C^2 C_<i C_j>> - 6 T sigma_ij, and nu_R_sigma: R_ij
+  /// produced by sigma_ij, -nu_R_sigma* nu0 T sigma_ij, with the -6 sigma dT/dt of the cooling
+  /// included (docs/continuum.md).
+  double nu_m = 1.5;
+  double nu_R = 1.0625;
+  double nu_R_sigma = 0.5;
 
   /// Empty when the coefficients are physical; otherwise why they are not (a
   /// denominator or kappa* - mu* not positive).
