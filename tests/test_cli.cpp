@@ -497,6 +497,13 @@ TEST(Flow, BadInputExitsTwo) {
   r = run("flow " + file + " --set continuum.model=grad13" + out);
   EXPECT_EQ(r.status, 2) << r.output;
   EXPECT_NE(r.output.find("continuum.model = \"grad13\""), std::string::npos) << r.output;
+  r = run("flow " + file + " --set continuum.model=r13 --set continuum.walls=kinetic --set continuum.grid=[5,5]" + out);
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("at least 6 cells a side with continuum.model = \"r13\""), std::string::npos) << r.output;
+  r = run("flow " + file + " --set continuum.model=r12" + out);
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("continuum.model = \"r12\": accepted \"navier-stokes\", \"grad13\""), std::string::npos)
+      << r.output;
   r = run("flow " + file + " --set walls.y=periodic --set walls.x=periodic --set physics.alpha_w=1" + out);
   EXPECT_EQ(r.status, 2) << r.output;
   EXPECT_NE(r.output.find("a steady flow needs a pair of thermal walls"), std::string::npos) << r.output;
