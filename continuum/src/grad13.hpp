@@ -8,7 +8,9 @@
 // solution returns eta*, kappa* and mu* (docs/continuum.md). Walls: u_n = 0; sigma_tn and q_n
 // from the kinetic wall conditions with the gas values at the wall extrapolated from the
 // first three cells (the three conditions the system takes at a wall); every other wall value
-// extrapolated.
+// extrapolated. With model "r13" the same equations carry the regularisation: the gradient
+// closures of m_ijk and R_ij in the stress and heat-flux equations, and their two more wall
+// conditions, m_nnn and R_nt.
 #include <cmath>
 
 #include "staggered.hpp"
@@ -171,10 +173,7 @@ class Grad13 : public Staggered<Grad13<S, Read>, S, Read> {
     return -3.0 / (p_.k.nu_R * sqrt(Tc)) * (d_x + d_y) -
            p_.k.nu_R_sigma / p_.k.nu_R * Tc * Sxy(i, j);
   }
-  /// The gas at a wall gives R13's even moments there. The gradient part of R_tt is left out
-  /// of the wall conditions (docs/continuum.md: its wall value comes only from cells whose own
-  /// values depend on the condition, and the extrapolations tried were inconsistent or
-  /// unstable); R_tt keeps its part in sigma_tt.
+  /// A quantity of the cell (or its faces) at depth d from wall position k.
   template <class At>
   S at_depth_of(int wall, int k, int d, At at) const {
     const auto [i, j] = cell(wall, k, d);
@@ -206,7 +205,10 @@ class Grad13 : public Staggered<Grad13<S, Read>, S, Read> {
   /// 5h/2 from the wall): quadratic extrapolation, third order, so that a flux through the
   /// wall computed from it is a second-order difference.
   static S to_wall(const S& v0, const S& v1, const S& v2) { return (15.0 * v0 - 10.0 * v1 + 3.0 * v2) / 8.0; }
-  /// R13: R_tt at the wall, its part in sigma: -(nu_R_sigma / nu_R) T sigma_tt.
+  /// R13: R_tt at the wall, its part in sigma: -(nu_R_sigma / nu_R) T sigma_tt. Its gradient
+  /// part is left out of the wall conditions (docs/continuum.md: its wall value comes only
+  /// from cells whose own values depend on the condition, and the extrapolations tried were
+  /// inconsistent or unstable).
   S wall_R_tt(const WallGas& gas) const { return p_.k.nu_R_sigma / p_.k.nu_R * gas.T * gas.sigma_nn; }
   /// The heat flux into the gas through wall face k.
   S wall_heat_in(int wall, int k) const {
