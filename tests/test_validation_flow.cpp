@@ -1,6 +1,6 @@
 // Long validation (CTest label `validation`, opt-in): the temperature jump of the kinetic wall
-// conditions, with Navier-Stokes and with the 13-moment model, and the normal-stress difference
-// of the 13-moment model, against the particle engine in the elastic Fourier flow.
+// conditions, with Navier-Stokes and with the 13-moment models, and the normal-stress
+// difference of the 13-moment models, against the particle engine in the elastic Fourier flow.
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -81,7 +81,7 @@ TEST(FourierFlow, KineticWallJumpAndNormalStressAgainstTheParticles) {
   difference /= bulk;
   const double difference_err = std::sqrt(variance) / bulk;
 
-  for (const char* model : {"navier-stokes", "grad13"}) {
+  for (const char* model : {"navier-stokes", "grad13", "r13"}) {
     auto cm = c;
     cm.continuum.model = model;
     const auto problem = continuum::FlowProblem::from_case(cm);
@@ -102,8 +102,9 @@ TEST(FourierFlow, KineticWallJumpAndNormalStressAgainstTheParticles) {
       EXPECT_NEAR(jumps[1][w], jumps[0][w], 0.2 * std::abs(jumps[0][w]))
           << model << (w == 0 ? " hot wall" : " cold wall");
     }
-    if (cm.continuum.model != "grad13") continue;
-    // Grad's equations hold sigma = 0 in this flow. What they leave out is of Burnett order,
+    if (cm.continuum.model == "navier-stokes") continue;
+    // Grad's equations hold sigma = 0 in this flow (R13 outside its Knudsen layers). What they
+    // leave out is of Burnett order,
     // c (lambda d ln T / dy)^2 p with (lambda d ln T / dy)^2 = 1.3e-3 here (T from 1.45 to 0.7 over
     // 20 lambda) and c of order one to a few: tolerance 0.01 beside three of the particles'
     // standard errors. (P_yy - P_xx)/p = -2 sigma_xx / (n T) over the middle half.
@@ -112,8 +113,8 @@ TEST(FourierFlow, KineticWallJumpAndNormalStressAgainstTheParticles) {
       const auto at = [&](int field) { return flow.q[g.index(field, 0, j)]; };
       model_difference += -2 * at(4) / (at(0) * at(3)) / 64;
     }
-    std::printf("(P_yy - P_xx)/p in the bulk: particles %+.4f +- %.4f, 13-moment model %+.2e\n", difference,
-                difference_err, model_difference);
+    std::printf("(P_yy - P_xx)/p in the bulk: particles %+.4f +- %.4f, %s %+.2e\n", difference, difference_err,
+                model, model_difference);
     RecordProperty("normal_stress_difference_particles", std::to_string(difference));
     EXPECT_NEAR(model_difference, difference, 0.01 + 3 * difference_err);
   }
