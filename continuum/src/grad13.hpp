@@ -246,41 +246,47 @@ class Grad13 : public Staggered<Grad13<S, Read>, S, Read> {
       default: return g;
     }
   }
+  /// The gas at a wall corner (corner_gas).
+  struct Corner {
+    S T, p, u_t, q_t;
+  };
   /// R13: R_nt (t along +x or +y) at wall corner c.
   S wall_R_nt(int wall, int c) const {
     const double g = forcing(wall, 3, c * tangent_step(wall));
     if (kind(wall) == WallKind::elastic) return S(g);
     const Corner at = corner_gas(wall, c);
     const S m_ttt = wall_m_ttt(wall, c);
-    const int count = along(wall);
-    const int a = periodic_along(wall) ? (c - 1 + count) % count : c - 1, b = periodic_along(wall) ? c % count : c;
+    const auto [a, b] = corner_faces(wall, c);
     const S q_n = 0.5 * (wall_heat_in(wall, a) + wall_heat_in(wall, b));
     const S m_nnn = 0.5 * (wall_m_nnn(wall, a) + wall_m_nnn(wall, b));
     if (kind(wall) == WallKind::inelastic)
       return kinetic::r13::inelastic_wall_R_nt(at.T, at.p, at.u_t, at.q_t, m_ttt, p_.alpha_w, q_n, m_nnn) + g;
-    const double low_wall = wall % 2 == 0 ? 1.0 : -1.0;
-    const S sigma_nt = low_wall * Sxy(wall < 2 ? (wall == 0 ? 0 : g_.nx) : c, wall < 2 ? c : (wall == 2 ? 0 : g_.ny));
+    const S sigma_nt = thermal_sigma_tn(wall, c, at, m_ttt);
     return kinetic::r13::thermal_wall_R_nt(at.T, at.p, at.u_t, at.q_t, m_ttt, sigma_nt, q_n, m_nnn) + g;
   }
   /// sigma_xy at corner c of a wall: zero at slip walls (v_t is kept in a collision), the slip
   /// and creep condition at thermal walls with u_t and q_t extrapolated to the wall.
   S wall_shear_stress(int wall, int c) const {
-    const double g = forcing(wall, 1, c * tangent_step(wall));
+    if (kind(wall) != WallKind::thermal) return S(-forcing(wall, 1, c * tangent_step(wall)));
     const double low_wall = wall % 2 == 0 ? 1.0 : -1.0;  // sigma_xy = sigma_tn at low walls
-    if (kind(wall) != WallKind::thermal) return S(-g);
-    const Corner at = corner_gas(wall, c);
-    S sigma_tn = -kinetic::thermal_wall_shear(at.T, at.p, at.u_t, at.q_t, p_.k.a2) - g;
-    if (r13_) sigma_tn += kinetic::r13::thermal_wall_shear_m(at.T, wall_m_ttt(wall, c));
-    return low_wall * sigma_tn;
+    return low_wall * thermal_sigma_tn(wall, c, corner_gas(wall, c), r13_ ? wall_m_ttt(wall, c) : S(0.0));
+  }
+  /// sigma_tn at corner c of a thermal wall from the gas there (R13: with the m_ttt term).
+  S thermal_sigma_tn(int wall, int c, const Corner& at, const S& m_ttt) const {
+    S sigma_tn = -kinetic::thermal_wall_shear(at.T, at.p, at.u_t, at.q_t, p_.k.a2) - forcing(wall, 1, c * tangent_step(wall));
+    if (r13_) sigma_tn += kinetic::r13::thermal_wall_shear_m(at.T, m_ttt);
+    return sigma_tn;
+  }
+  /// The two wall faces beside wall corner c.
+  std::pair<int, int> corner_faces(int wall, int c) const {
+    const int count = along(wall);
+    if (periodic_along(wall)) return {(c - 1 + count) % count, c % count};
+    return {c - 1, c};
   }
   /// The gas at wall corner c: T and p (mean of the two faces beside it), u_t and q_t
   /// extrapolated along the corner's line.
-  struct Corner {
-    S T, p, u_t, q_t;
-  };
   Corner corner_gas(int wall, int c) const {
-    const int count = along(wall);
-    const int a = periodic_along(wall) ? (c - 1 + count) % count : c - 1, b = periodic_along(wall) ? c % count : c;
+    const auto [a, b] = corner_faces(wall, c);
     const WallGas A = wall_gas(wall, a), B = wall_gas(wall, b);
     auto tangential = [&](int field, int d) {  // u_t or q_t on the corner's line, depth d
       const auto [i, j] = cell(wall, 0, d);
