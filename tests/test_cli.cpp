@@ -117,6 +117,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"warmup_twice", P + "alpha = 1\n[particles]\nwarmup = 3\nwarmup_time = 3\n", "", "give either particles.warmup"},
         BadCase{"sample_negative", P + "alpha = 1\n[particles]\nsample = -1\n", "", "particles.sample = -1: out of range: accepted collisions per particle >= 0"},
         BadCase{"cell_size", P + "alpha = 1\n[particles]\ncell_size = 0.5\n", "", "particles.cell_size = 0.5: accepted 0 (automatic) or a side in sigma >= 1"},
+        BadCase{"storage", P + "alpha = 1\n", "--set particles.storage=linked", "particles.storage = \"linked\": accepted \"auto\""},
         BadCase{"sonine", P + "alpha = 1\n[continuum]\nsonine = \"fancy\"\n", "", "continuum.sonine = \"fancy\": accepted \"standard\""},
         BadCase{"set_unknown", P + "alpha = 1\n", "--set physics.alfa=1", "unknown key 'physics.alfa' (did you mean 'physics.alpha'?)"},
         BadCase{"set_syntax", P + "alpha = 1\n", "--set physics.alpha", "--set physics.alpha: expected KEY=VALUE"},

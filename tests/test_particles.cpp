@@ -61,8 +61,13 @@ TEST(EventQueue, DrainsLikeASortedReference) {
   }
 }
 
-TEST(Engine, ElasticPeriodicConservesEnergyAndMomentumWithoutOverlap) {
-  auto engine = make_engine(kPeriodicElastic);
+// Both ways of storing the cells: every invariant below holds in each.
+class EachStorage : public ::testing::TestWithParam<std::string> {};
+INSTANTIATE_TEST_SUITE_P(Storages, EachStorage, ::testing::Values("arrays", "lists"));
+
+TEST_P(EachStorage, ElasticPeriodicConservesEnergyAndMomentumWithoutOverlap) {
+  auto engine = make_engine(kPeriodicElastic, {{"particles.storage", GetParam()}});
+  ASSERT_EQ(engine.storage(), GetParam() == "lists" ? CellStorage::lists : CellStorage::arrays);
   const double e0 = engine.kinetic_energy();
   const Vec p0 = engine.momentum();
   EXPECT_LT(std::abs(p0[0]) + std::abs(p0[1]), 1e-10);
@@ -79,7 +84,7 @@ TEST(Engine, ElasticPeriodicConservesEnergyAndMomentumWithoutOverlap) {
   EXPECT_EQ(engine.tally().energy_loss_collisions, 0.0);
 }
 
-TEST(Engine, CellSkinsMissNoCollisionAtAnyCellSide) {
+TEST_P(EachStorage, CellSkinsMissNoCollisionAtAnyCellSide) {
   // A disk stays registered in its cell until it is 0.4 (side - sigma) past the edge; the
   // scan of the 3^d cells around it must still find every partner, whatever the side.
   // Elastic disks, periodic and walled: energy exact, no overlap, every centre in the box.
@@ -87,7 +92,7 @@ TEST(Engine, CellSkinsMissNoCollisionAtAnyCellSide) {
     for (const char* side : {"1.2", "3", "8", "30"}) {
       auto engine = make_engine("[physics]\nL_sigma = 100\nN = 1273\nalpha = 1\n[walls]\nx = \"" + walls +
                                     "\"\ny = \"" + walls + "\"\n",
-                                {{"particles.cell_size", side}});
+                                {{"particles.cell_size", side}, {"particles.storage", GetParam()}});
       const double e0 = engine.kinetic_energy(), margin = walls == "periodic" ? 0.0 : 0.5;
       double worst_overlap = 0, outside = 0;
       while (engine.tally().pair_collisions < 100000) {
@@ -107,10 +112,11 @@ TEST(Engine, CellSkinsMissNoCollisionAtAnyCellSide) {
   }
 }
 
-TEST(Engine, EnergyBudgetClosesWithThermalAndInelasticWalls) {
+TEST_P(EachStorage, EnergyBudgetClosesWithThermalAndInelasticWalls) {
   for (const std::string gravity : {"0", "0.002"}) {
     auto engine = make_engine("[physics]\nL_over_lambda = 1.875\nalpha = 0.8\nalpha_w = 0.5\ngravity = " +
-                              gravity + "\n");
+                                  gravity + "\n",
+                              {{"particles.storage", GetParam()}});
     const double start = engine.kinetic_energy() + engine.potential_energy();
     while (engine.tally().pair_collisions < 50000) engine.step();
     engine.synchronise();
@@ -126,14 +132,14 @@ TEST(Engine, EnergyBudgetClosesWithThermalAndInelasticWalls) {
   }
 }
 
-TEST(Engine, CheckpointResumesBitForBit) {
+TEST_P(EachStorage, CheckpointResumesBitForBit) {
   const std::string toml = "[physics]\nL_over_lambda = 1.875\nalpha = 0.9\nalpha_w = 0.7\n";
-  auto original = make_engine(toml);
+  auto original = make_engine(toml, {{"particles.storage", GetParam()}});
   // Past a time-origin reset, so the saved state has a non-zero origin.
   while (original.tally().events < Engine::kResetEvents + 12345) original.step();
   std::stringstream saved;
   original.save(saved);
-  auto resumed = make_engine(toml, {{"particles.seed", "99"}});  // state comes from the file
+  auto resumed = make_engine(toml, {{"particles.seed", "99"}, {"particles.storage", GetParam()}});  // state from the file
   resumed.load(saved);
   for (int k = 0; k < 300000; ++k) original.step(), resumed.step();
   ASSERT_EQ(original.time(), resumed.time());
@@ -176,6 +182,44 @@ TEST(Engine, CellGridFollowsTheDensityExactlyAndResumesBitForBit) {
   const double energy = engine.kinetic_energy() + engine.potential_energy();
   EXPECT_NEAR(energy / start_energy, 1.0, 1e-11);
   EXPECT_LT(std::max(worst_overlap, engine.max_overlap()), 1e-10);
+}
+
+TEST(Engine, StorageFollowsTheGasAsItClustersAndResumesBitForBit) {
+  // A gas at packing fraction 0.1 starts uniform in arrays of a few disks a cell; as it
+  // clusters (alpha = 0.5, TC model) the cost model moves it into lists of one-sigma cells.
+  // The energy budget closes to round-off through the change, no disk overlaps, and a
+  // checkpoint taken after the change resumes bit for bit.
+  const std::string toml =
+      "[physics]\nL_sigma = 125\nN = 2000\nalpha = 0.5\n[walls]\nx = \"periodic\"\ny = \"periodic\"\n"
+      "[particles]\ntc_time = 1e-4\n";
+  auto engine = make_engine(toml);
+  ASSERT_EQ(engine.storage(), CellStorage::arrays);
+  const double start_energy = engine.kinetic_energy();
+  double worst_overlap = 0;
+  while (engine.storage() == CellStorage::arrays && engine.tally().events < 5000000) {
+    engine.step();
+    if (engine.tally().events % 50000 == 0) worst_overlap = std::max(worst_overlap, engine.max_overlap());
+  }
+  ASSERT_EQ(engine.storage(), CellStorage::lists) << "the storage never changed";
+  for (int k = 0; k < 200000; ++k) engine.step();
+  std::stringstream saved;
+  engine.save(saved);
+  auto resumed = make_engine(toml, {{"particles.seed", "5"}});
+  resumed.load(saved);
+  EXPECT_EQ(resumed.storage(), CellStorage::lists);
+  EXPECT_EQ(resumed.cells_per_side(), engine.cells_per_side());
+  for (int k = 0; k < 500000; ++k) engine.step(), resumed.step();
+  for (std::int64_t i = 0; i < engine.size(); ++i)
+    for (int a = 0; a < kDim; ++a) {
+      ASSERT_EQ(engine.position(i)[a], resumed.position(i)[a]);
+      ASSERT_EQ(engine.velocity(i)[a], resumed.velocity(i)[a]);
+    }
+  EXPECT_EQ(engine.tally().energy_loss_collisions, resumed.tally().energy_loss_collisions);
+  engine.synchronise();
+  const double lost = engine.tally().energy_loss_collisions;
+  EXPECT_GT(lost, 0.5 * start_energy);
+  EXPECT_LT(std::abs(engine.kinetic_energy() - (start_energy - lost)), 1e-11 * start_energy);
+  EXPECT_LT(std::max(worst_overlap, engine.max_overlap()), 1e-9);
 }
 
 TEST(Engine, SameSeedSameRunOtherSeedOtherRun) {

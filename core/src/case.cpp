@@ -24,7 +24,7 @@ const std::vector<std::pair<std::string_view, Keys>>& schema() {
       {"walls", {"x", "y"}},
       {"particles",
        {"seed", "warmup", "sample", "warmup_time", "sample_time", "grid",
-        "checkpoint_interval", "tc_time", "cell_size", "sample_interval"}},
+        "checkpoint_interval", "tc_time", "cell_size", "storage", "sample_interval"}},
       {"continuum", {"grid", "sonine", "model", "walls"}},
   };
   return sections;
@@ -360,6 +360,12 @@ Case parse_case(std::string_view text, std::string source, const std::vector<Ove
                                      "0 (automatic) or a side in sigma >= 1");
   if (pa.cell_size != 0.0 && pa.cell_size < 1.0)
     particles.fail("cell_size", "accepted 0 (automatic) or a side in sigma >= 1");
+  if (auto storage = particles.string("storage")) {
+    if (*storage != "auto" && *storage != "arrays" && *storage != "lists")
+      particles.fail("storage", "accepted \"auto\" (chosen and re-chosen by the engine), \"arrays\" (cell by cell, "
+                                "field by field) or \"lists\" (one record per disk in linked cell lists)");
+    pa.storage = *storage;
+  }
   pa.sample_interval = particles.number_in("sample_interval", 0, 0, false, 1e300, false,
                                            "0 (half a mean free time) or a time in tau > 0");
 
@@ -392,7 +398,7 @@ Case parse_case(std::string_view text, std::string source, const std::vector<Ove
        {{"seed", pa.seed}, {"warmup", run_length_json(pa.warmup)},
         {"sample", run_length_json(pa.sample)}, {"grid", pa.grid},
         {"checkpoint_interval", pa.checkpoint_interval}, {"tc_time", pa.tc_time},
-        {"cell_size", pa.cell_size}, {"sample_interval", pa.sample_interval}}},
+        {"cell_size", pa.cell_size}, {"storage", pa.storage}, {"sample_interval", pa.sample_interval}}},
       {"continuum",
        {{"grid", c.continuum.grid}, {"sonine", c.continuum.sonine}, {"model", c.continuum.model},
         {"walls", to_string(c.continuum.walls)}}},

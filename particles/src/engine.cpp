@@ -17,18 +17,27 @@ namespace {
 
 /// Cells of at most this many disks are scanned inline, without the vector kernel.
 constexpr std::int32_t kScalarScan = 2;
-/// Cost model of the cell size, in units of one pair prediction in the vectorised kernel:
-/// an event's fixed cost (queue update, boundary time, state update), a cell visit, one
-/// inline (scalar) prediction, and a kernel call with its padding to whole blocks. Fitted
-/// to instruction counts of bench/engine_bench over cell sides (README, "Particle engine:
-/// design and speed"): it picks 78 sigma at packing fraction 1e-3 (best measured ~90,
-/// flat) and 2.5 sigma at 0.1 (best measured 2-2.5).
-constexpr double kEventCost = 43, kCellVisitCost = 1, kScalarPredictionCost = 4, kKernelCallCost = 3,
-                 kKernelPadding = 2;
+/// Cost model of the cell size and storage, in units of one slot of the vectorised kernel
+/// (about 2 ns on this machine class). Arrays: an event's fixed cost (queue update, boundary
+/// time, state update, a crossing's move between cells), a cell visit, one inline (scalar)
+/// prediction, and a kernel call's slots with its padding to whole blocks. Lists: a
+/// crossing's fixed cost (relinking included), a cell visit (its list head, often a
+/// mispredicted branch) and one prediction (a disk's record); the fit cannot tell a pair
+/// event's fixed cost from its nine visits, and puts it in the visits. Fitted to the times
+/// per collision of bench/engine_bench (a), (b), (c), (e) and of elastic periodic gases at
+/// packing fractions 0.02 and 0.005 over cell sides 1.05 to 138 sigma, each storage
+/// measured, the slot's cost held at 2 ns (free, the fit makes it 0.5 ns and picks cells a
+/// half too large in (a)); docs/particles.md has the fit and its errors.
+constexpr double kEventCost = 75.1, kCellVisitCost = 8.3, kScalarPredictionCost = 8.6, kKernelPadding = 2;
+constexpr double kListEventCost = 0, kListCrossingCost = 17.5, kListCellVisitCost = 18.9, kListPredictionCost = 3.65;
 /// The cell side is re-chosen every kAdaptEventsPerDisk * N events, among sides within a
 /// factor kAdaptRange of the present one, and changed only if the model expects a gain of
 /// more than kAdaptGain.
 constexpr std::uint64_t kAdaptEventsPerDisk = 32;
+/// Every kWideAdaptEvery-th choice looks at every side: the other storage's best side can
+/// be far from the present one (a clustered gas: 7 sigma cells in arrays, 1.5 in lists),
+/// with dearer sides between.
+constexpr std::uint64_t kWideAdaptEvery = 8;
 constexpr double kAdaptRange = 2.0, kAdaptStep = 1.1, kAdaptGain = 0.1;
 /// The kernel scans whole blocks of this many slots: cells of more than kScalarScan disks
 /// have room for whole blocks.
@@ -43,8 +52,9 @@ constexpr double kSkinFraction = 0.4;
 /// The arena holds at most ~48 doubles a disk (room in every cell, and as much again
 /// before a packing), addressed with 32 bits.
 constexpr std::int64_t kMaxDisks = 50'000'000;
-/// At most this many cells per disk: bounds the memory of the grid (32 bytes an empty cell).
-constexpr double kMaxCellsPerDisk = 16;
+/// At most this many cells per disk: bounds the memory of the grid (arrays: 12 bytes an
+/// empty cell; lists: 4 bytes, and at most kMaxListCells in all).
+constexpr double kMaxCellsPerDisk = 128, kMaxListCellsPerDisk = 1024, kMaxListCells = 1 << 26;
 /// Collisions of one disk less than this many mean free times apart count as rapid; a
 /// thousand in a row is inelastic collapse.
 constexpr double kCollapseFreeTimes = 1e-9;
@@ -57,6 +67,12 @@ std::int32_t capacity_for(std::int32_t n) {
 /// Capacities 1, ..., kScalarScan, then whole blocks, numbered from 0.
 std::size_t capacity_class(std::int32_t capacity) {
   return static_cast<std::size_t>(capacity <= kScalarScan ? capacity - 1 : kScalarScan - 1 + capacity / kCellBlock);
+}
+
+/// Frees a vector's memory (assigning {} keeps it).
+template <typename T>
+void release(std::vector<T>& v) {
+  std::vector<T>().swap(v);
 }
 
 int ipow(int base, int exponent) {
@@ -171,16 +187,18 @@ void write_vector(std::ostream& out, const std::vector<T>& v) {
   write_raw(out, static_cast<std::uint64_t>(v.size()));
   out.write(reinterpret_cast<const char*>(v.data()), static_cast<std::streamsize>(v.size() * sizeof(T)));
 }
+/// False if the stream ends early or holds a length beyond max_size.
 template <typename T>
-void read_vector(std::istream& in, std::vector<T>& v, std::uint64_t max_size) {
+bool read_vector(std::istream& in, std::vector<T>& v, std::uint64_t max_size) {
   std::uint64_t n = 0;
   read_raw(in, n);
-  if (!in || n > max_size) throw RuntimeFailure("checkpoint does not match this system");
+  if (!in || n > max_size) return false;
   v.resize(n);
   in.read(reinterpret_cast<char*>(v.data()), static_cast<std::streamsize>(n * sizeof(T)));
+  return static_cast<bool>(in);
 }
 
-constexpr char kCheckpointMagic[8] = {'Z', 'E', 'R', 'O', 'G', 'E', 'D', '4'};
+constexpr char kCheckpointMagic[8] = {'Z', 'E', 'R', 'O', 'G', 'E', 'D', '5'};
 
 }  // namespace
 
@@ -196,6 +214,9 @@ EngineSettings EngineSettings::from_case(const Case& c) {
   s.gravity = c.physics.gravity;
   s.tc_time = c.particles.tc_time;
   s.cell_size = c.particles.cell_size;
+  s.storage = c.particles.storage == "arrays"  ? CellStorage::arrays
+              : c.particles.storage == "lists" ? CellStorage::lists
+                                               : CellStorage::automatic;
   s.seed = c.particles.seed;
   return s;
 }
@@ -211,8 +232,12 @@ Engine::Engine(const EngineSettings& settings) : settings_(settings), random_(se
     throw InputError(fmt::format("a periodic box needs a side of at least 3 sigma (L = {:.6g})", settings.L));
   min_cells_per_side_ = any_periodic_ ? 3 : 1;  // a periodic axis needs three distinct rows
   const int fewest = min_cells_per_side_;
-  const double by_memory = std::pow(kMaxCellsPerDisk * std::max<double>(settings.N, 1), 1.0 / kDim);
-  max_cells_per_side_ = std::clamp(static_cast<int>(std::min(std::floor(settings.L), by_memory)), fewest, 32767);
+  const auto most_cells = [&](double cells) {
+    const double by_memory = std::pow(cells, 1.0 / kDim);
+    return std::clamp(static_cast<int>(std::min(std::floor(settings.L), by_memory)), fewest, 32767);
+  };
+  max_cells_per_side_ = {most_cells(kMaxCellsPerDisk * std::max<double>(settings.N, 1)),
+                         most_cells(std::min(kMaxListCellsPerDisk * std::max<double>(settings.N, 1), kMaxListCells))};
   const double density = static_cast<double>(settings.N) / std::pow(settings.L, kDim);
   collapse_interval_ = kCollapseFreeTimes / (2.0 * std::sqrt(std::numbers::pi) * density *
                                              std::sqrt(std::max(settings.T_initial, 1e-300)));
@@ -224,19 +249,22 @@ Engine::Engine(const EngineSettings& settings) : settings_(settings), random_(se
     return std::clamp(static_cast<int>(std::floor(settings.L / side)), fewest, 32767);
   };
   // Placing needs a grid: the given one, or cells of about one disk each.
-  set_grid(settings.cell_size > 0 ? cells_for_side(settings.cell_size)
-                                  : std::min(cells_for_side(std::max(1.0, 1.0 / std::sqrt(density))),
-                                             max_cells_per_side_));
+  const int placing = settings.cell_size > 0
+                          ? cells_for_side(settings.cell_size)
+                          : std::min(cells_for_side(std::max(1.0, 1.0 / std::sqrt(density))), max_cells_per_side_[0]);
+  set_grid({placing, CellStorage::arrays});
   place_disks();
   queue_.reset(static_cast<std::int32_t>(n));
   if (settings.cell_size <= 0) {
     adapt_interval_ = kAdaptEventsPerDisk * std::max<std::uint64_t>(n, 1);
   }
-  rebin_all(settings.cell_size > 0 ? cells_ : grid_for_cost(fewest, max_cells_per_side_, false));
+  rebin_all(settings.cell_size > 0 ? grid_for_cost(cells_, cells_, false)
+                                   : grid_for_cost(fewest, most_cells_per_side(), false));
 }
 
-void Engine::set_grid(int cells_per_side) {
-  cells_ = cells_per_side;
+void Engine::set_grid(const Grid& grid) {
+  storage_ = grid.storage;
+  cells_ = grid.cells_per_side;
   cell_side_ = settings_.L / cells_;
   skin_ = kSkinFraction * std::max(cell_side_ - 1.0, 0.0);
   for (int a = 0; a < kDim; ++a) {
@@ -250,10 +278,28 @@ void Engine::set_grid(int cells_per_side) {
       upper_bound_[a][c] = c == cells_ - 1 ? (walled ? settings_.L - 0.5 : settings_.L) : (c + 1) * cell_side_ + skin_;
     }
   }
-  cells_store_.assign(static_cast<std::size_t>(ipow(cells_, kDim)), Cell{});
-  arena_.clear();
-  spare_arena_.clear();
+  const auto count = static_cast<std::size_t>(ipow(cells_, kDim));
   free_places_.clear();
+  // The plans move with the storage (rebin_all re-plans every disk anyway).
+  if (storage_ == CellStorage::lists) {
+    heads_.assign(count, -1);
+    listed_.resize(disks_.size());
+    next_.resize(disks_.size());
+    previous_.resize(disks_.size());
+    release(cells_store_);
+    release(arena_);
+    release(spare_arena_);
+    release(plans_);
+  } else {
+    cells_store_.assign(count, Cell{});
+    arena_.clear();
+    spare_arena_.clear();
+    plans_.resize(disks_.size());
+    release(heads_);
+    release(listed_);
+    release(next_);
+    release(previous_);
+  }
 }
 
 void Engine::grow(Cell& cell) {
@@ -377,7 +423,7 @@ void Engine::for_each_cell_of(const NeighbourRows& rows, Visit&& visit) const {
 template <typename Visit>
 void Engine::for_each_neighbour_cell(const CellCoordinates& c, Visit&& visit) const {
   if constexpr (kDim == 2) {
-    if (std::all_of(c.begin(), c.end(), [&](int x) { return x > 0 && x < cells_ - 1; })) {
+    if (away_from_edges(c)) {
       // Away from walls and seams (most cells): the block around c, nothing shifted.
       const Vec unshifted;
       for (std::int32_t row = cell_index(c) - cells_ - 1, end = row + 3 * cells_; row != end; row += cells_)
@@ -390,7 +436,34 @@ void Engine::for_each_neighbour_cell(const CellCoordinates& c, Visit&& visit) co
   for_each_cell_of(rows, visit);
 }
 
+template <typename Visit>
+void Engine::for_each_disk_in(std::int32_t index, Visit&& visit) const {
+  if (storage_ == CellStorage::lists) {
+    for (std::int32_t k = heads_[index]; k >= 0; k = next_[k]) visit(k);
+    return;
+  }
+  const Cell& cell = cells_store_[index];
+  for (std::int32_t k = 0; k < cell.size; ++k) visit(static_cast<std::int32_t>(field(cell, kFieldId)[k]));
+}
+
+void Engine::link(std::int32_t i, const CellCoordinates& coords) {
+  Disk& d = disks_[i];
+  d.cell = cell_index(coords);
+  for (int a = 0; a < kDim; ++a) d.coords[a] = static_cast<std::int16_t>(coords[a]);
+  std::int32_t& head = heads_[d.cell];
+  previous_[i] = -1;
+  next_[i] = head;
+  if (head >= 0) previous_[head] = i;
+  head = i;
+}
+
 void Engine::insert(std::int32_t i, const CellCoordinates& coords, const Vec& r, const Vec& v, double t) {
+  if (storage_ == CellStorage::lists) {
+    double* s = listed_[i].state;
+    for (int a = 0; a < kDim; ++a) s[kFieldR + a] = r[a], s[kFieldV + a] = v[a];
+    s[kFieldT] = t;
+    return link(i, coords);
+  }
   Disk& d = disks_[i];
   d.cell = cell_index(coords);
   for (int a = 0; a < kDim; ++a) d.coords[a] = static_cast<std::int16_t>(coords[a]);
@@ -404,6 +477,13 @@ void Engine::insert(std::int32_t i, const CellCoordinates& coords, const Vec& r,
 
 void Engine::remove(std::int32_t i) {
   const Disk& d = disks_[i];
+  if (storage_ == CellStorage::lists) {
+    const std::int32_t before = previous_[i], after = next_[i];
+    if (before >= 0) next_[before] = after;
+    else heads_[d.cell] = after;
+    if (after >= 0) previous_[after] = before;
+    return;
+  }
   Cell& cell = cells_store_[d.cell];
   const std::int32_t last = --cell.size;
   if (d.slot != last) {
@@ -424,12 +504,11 @@ void Engine::place_disks() {
   auto fits = [&](const Vec& r) {
     bool free = true;
     for_each_neighbour_cell(cell_of(r), [&](std::int32_t index, const Vec&) {
-      const Cell& cell = cells_store_[index];
-      for (std::int32_t k = 0; k < cell.size && free; ++k) {
+      for_each_disk_in(index, [&](std::int32_t j) {
         Vec other;
-        for (int a = 0; a < kDim; ++a) other[a] = field(cell, kFieldR + a)[k];
+        for (int a = 0; a < kDim; ++a) other[a] = state(j)[kFieldR + a];
         if (norm2(separation(r, other)) < 1.0 + 1e-9) free = false;
-      }
+      });
     });
     return free;
   };
@@ -478,17 +557,18 @@ void Engine::place_disks() {
     sum_v2 += norm2(v);
   }
   const double scale = sum_v2 > 0 ? std::sqrt(kDim * n * settings_.T_initial / sum_v2) : 1.0;
-  set_grid(cells_);
+  set_grid({cells_, storage_});
   for (std::int32_t i = 0; i < n; ++i) insert(i, cell_of(position[i]), position[i], velocity[i] * scale, 0.0);
 }
 
-int Engine::grid_for_cost(int fewest, int most, bool keep_unless_gain) const {
+Engine::Grid Engine::grid_for_cost(int fewest, int most, bool keep_unless_gain) const {
   // Expected work per unit time of a grid of m cells a side, in pair predictions: every
   // velocity change scans the 3^d cells around the disk, every crossing the 3^(d-1) that
   // became neighbours. A disk crosses cell boundaries at about its speed over the side
   // when its free path is long; a short one would make it cross back and forth, which the
   // skin stops: then it needs about side + 2 skin between crossings.
   // Event rates are those measured since the last choice, or the uniform gas's at start.
+  // Each storage has its own prices (the constants at the top).
   const auto n = static_cast<std::int32_t>(disks_.size());
   const double elapsed = time() - adapted_at_;
   const double density = static_cast<double>(n) / std::pow(settings_.L, kDim);
@@ -505,58 +585,85 @@ int Engine::grid_for_cost(int fewest, int most, bool keep_unless_gain) const {
                           : 2.0 * std::sqrt(std::numbers::pi) * density * chi * std::sqrt(settings_.T_initial);
   }
   const double full = ipow(3, kDim), layer = ipow(3, kDim - 1);
-  std::vector<std::int32_t> count, index(static_cast<std::size_t>(n));
-  auto cost = [&](int m) {
-    const double side = settings_.L / m, skin = kSkinFraction * std::max(side - 1.0, 0.0);
-    count.assign(static_cast<std::size_t>(ipow(m, kDim)), 0);
+  // Each disk's cell in a candidate grid, by sorting (a grid may have far more cells than
+  // disks), then how many share it.
+  std::vector<std::pair<std::int64_t, std::int32_t>> in_cell(static_cast<std::size_t>(n));
+  std::vector<std::int32_t> sharing(static_cast<std::size_t>(n));
+  auto occupancy = [&](int m) {
+    const double side = settings_.L / m;
     for (std::int32_t i = 0; i < n; ++i) {
-      std::int32_t k = 0;
+      std::int64_t k = 0;
       for (int a = kDim - 1; a >= 0; --a) k = k * m + std::clamp(static_cast<int>(r[i][a] / side), 0, m - 1);
-      index[i] = k;
-      ++count[k];
+      in_cell[i] = {k, i};
     }
+    std::sort(in_cell.begin(), in_cell.end());
+    for (std::int32_t first = 0, last = 0; first < n; first = last) {
+      while (last < n && in_cell[last].first == in_cell[first].first) ++last;
+      for (std::int32_t k = first; k < last; ++k) sharing[in_cell[k].second] = last - first;
+    }
+  };
+  auto cost = [&](int m, CellStorage storage) {
+    const double side = settings_.L / m, skin = kSkinFraction * std::max(side - 1.0, 0.0);
     double total = 0;
     for (std::int32_t i = 0; i < n; ++i) {
       // The disk's own cell stands for its neighbours: the others in it are distributed as
       // the disks in a neighbour cell are.
-      const std::int32_t others = count[index[i]] - 1;
+      const std::int32_t others = sharing[i] - 1;
       const double free_path = rate[i] > 0 ? speed[i] / rate[i] : kNever;
       const double crossings = speed[i] / (side + 2.0 * skin * side / (side + free_path));
-      const double scan = kCellVisitCost + (others <= kScalarScan ? kScalarPredictionCost * others
-                                                                   : kKernelCallCost + kKernelPadding + others);
-      total += rate[i] * (kEventCost + full * scan) + crossings * (kEventCost + layer * scan);
+      if (storage == CellStorage::lists) {
+        const double scan = kListCellVisitCost + kListPredictionCost * others;
+        total += rate[i] * (kListEventCost + full * scan) + crossings * (kListCrossingCost + layer * scan);
+      } else {
+        const double scan = kCellVisitCost + (others <= kScalarScan ? kScalarPredictionCost * others
+                                                                     : kKernelPadding + others);
+        total += rate[i] * (kEventCost + full * scan) + crossings * (kEventCost + layer * scan);
+      }
     }
     return total;
   };
-  int best = -1, last = -1;
+  std::vector<CellStorage> storages{settings_.storage};
+  if (settings_.storage == CellStorage::automatic) storages = {CellStorage::arrays, CellStorage::lists};
+  const bool fixed = settings_.cell_size > 0;  // a side the settings fix: either storage, whatever its memory
+  Grid best{cells_, storage_};
   double best_cost = kNever;
+  int last = -1;
   for (double m = fewest; m < most + 0.5; m *= kAdaptStep) {
     const int candidate = static_cast<int>(std::lround(m));
     if (candidate == last) continue;
     last = candidate;
-    const double c = cost(candidate);
-    if (c < best_cost) best = candidate, best_cost = c;
+    occupancy(candidate);
+    for (const CellStorage storage : storages) {
+      if (!fixed && candidate > max_cells_per_side_[storage == CellStorage::lists]) continue;
+      const double c = cost(candidate, storage);
+      if (c < best_cost) best = {candidate, storage}, best_cost = c;
+    }
   }
-  if (best < 0) return cells_;
-  return keep_unless_gain && best_cost > (1.0 - kAdaptGain) * cost(cells_) ? cells_ : best;
+  if (best_cost == kNever) return {cells_, storage_};
+  if (!keep_unless_gain) return best;
+  occupancy(cells_);
+  return best_cost > (1.0 - kAdaptGain) * cost(cells_, storage_) ? Grid{cells_, storage_} : best;
 }
 
 void Engine::adapt_grid() {
-  const int low = std::max(min_cells_per_side_, static_cast<int>(std::floor(cells_ / kAdaptRange)));
-  const int high = std::min(max_cells_per_side_, static_cast<int>(std::ceil(cells_ * kAdaptRange)));
-  const int chosen = grid_for_cost(low, high, true);
+  const bool wide = tally_.events / adapt_interval_ % kWideAdaptEvery == 0;
+  const int low = wide ? min_cells_per_side_
+                       : std::max(min_cells_per_side_, static_cast<int>(std::floor(cells_ / kAdaptRange)));
+  const int high = wide ? most_cells_per_side()
+                        : std::min(most_cells_per_side(), static_cast<int>(std::ceil(cells_ * kAdaptRange)));
+  const Grid chosen = grid_for_cost(low, high, true);
   collisions_at_adapt_ = collisions_;
   adapted_at_ = time();
-  if (chosen != cells_) rebin_all(chosen);
+  if (chosen.cells_per_side != cells_ || chosen.storage != storage_) rebin_all(chosen);
 }
 
-void Engine::rebin_all(int cells_per_side) {
+void Engine::rebin_all(const Grid& grid) {
   const auto n = static_cast<std::int32_t>(disks_.size());
   std::vector<Vec> r(static_cast<std::size_t>(n)), v(static_cast<std::size_t>(n));
   for (std::int32_t i = 0; i < n; ++i) r[i] = position(i), v[i] = velocity(i);
-  set_grid(cells_per_side);
+  set_grid(grid);
   for (std::int32_t i = 0; i < n; ++i) insert(i, cell_of(r[i]), r[i], v[i], now_);
-  pack_arena();
+  if (storage_ == CellStorage::arrays) pack_arena();
   for (std::int32_t i = 0; i < n; ++i) {
     plan_pairs(i);
     plan_boundary(i);
@@ -576,24 +683,21 @@ Vec Engine::separation(const Vec& from, const Vec& to) const {
 }
 
 void Engine::bring_to_now(std::int32_t i) {
-  const Disk& d = disks_[i];
-  Cell& cell = cells_store_[d.cell];
-  double& t = field(cell, kFieldT)[d.slot];
-  const double dt = now_ - t;
+  const auto s = state(i);
+  const double dt = now_ - s[kFieldT];
   if (dt != 0.0) {
-    for (int a = 0; a < kDim; ++a) field(cell, kFieldR + a)[d.slot] += field(cell, kFieldV + a)[d.slot] * dt;
+    for (int a = 0; a < kDim; ++a) s[kFieldR + a] += s[kFieldV + a] * dt;
     if (settings_.gravity != 0.0) {
-      field(cell, kFieldR + 1)[d.slot] -= 0.5 * settings_.gravity * dt * dt;
-      field(cell, kFieldV + 1)[d.slot] -= settings_.gravity * dt;
+      s[kFieldR + 1] -= 0.5 * settings_.gravity * dt * dt;
+      s[kFieldV + 1] -= settings_.gravity * dt;
     }
   }
-  t = now_;
+  s[kFieldT] = now_;
 }
 
 void Engine::set_velocity(std::int32_t i, const Vec& v) {
-  const Disk& d = disks_[i];
-  Cell& cell = cells_store_[d.cell];
-  for (int a = 0; a < kDim; ++a) field(cell, kFieldV + a)[d.slot] = v[a];
+  const auto s = state(i);
+  for (int a = 0; a < kDim; ++a) s[kFieldV + a] = v[a];
 }
 
 Vec Engine::position(std::int64_t i) const { return position_local(i, now_); }
@@ -602,43 +706,72 @@ Vec Engine::position_at(std::int64_t i, double t) const { return position_local(
 Vec Engine::velocity_at(std::int64_t i, double t) const { return velocity_local(i, t - origin_); }
 
 Vec Engine::position_local(std::int64_t i, double t) const {
-  const Disk& d = disks_[static_cast<std::size_t>(i)];
-  const Cell& cell = cells_store_[d.cell];
-  const double dt = t - field(cell, kFieldT)[d.slot];
+  const auto s = state(static_cast<std::int32_t>(i));
+  const double dt = t - s[kFieldT];
   Vec r;
-  for (int a = 0; a < kDim; ++a) r[a] = field(cell, kFieldR + a)[d.slot] + field(cell, kFieldV + a)[d.slot] * dt;
+  for (int a = 0; a < kDim; ++a) r[a] = s[kFieldR + a] + s[kFieldV + a] * dt;
   if (settings_.gravity != 0.0) r[1] -= 0.5 * settings_.gravity * dt * dt;
   return r;
 }
 
 Vec Engine::velocity_local(std::int64_t i, double t) const {
-  const Disk& d = disks_[static_cast<std::size_t>(i)];
-  const Cell& cell = cells_store_[d.cell];
+  const auto s = state(static_cast<std::int32_t>(i));
   Vec v;
-  for (int a = 0; a < kDim; ++a) v[a] = field(cell, kFieldV + a)[d.slot];
-  if (settings_.gravity != 0.0) v[1] -= settings_.gravity * (t - field(cell, kFieldT)[d.slot]);
+  for (int a = 0; a < kDim; ++a) v[a] = s[kFieldV + a];
+  if (settings_.gravity != 0.0) v[1] -= settings_.gravity * (t - s[kFieldT]);
   return v;
 }
 
 PairFrame Engine::frame_of(std::int32_t i) const {
   PairFrame frame;
-  const Vec r = position(i), v = velocity(i);
-  for (int a = 0; a < kDim; ++a) frame.r[a] = r[a], frame.v[a] = v[a];
+  const auto s = state(i);
+  const double dt = now_ - s[kFieldT];
+  for (int a = 0; a < kDim; ++a) frame.r[a] = s[kFieldR + a] + s[kFieldV + a] * dt, frame.v[a] = s[kFieldV + a];
+  if (settings_.gravity != 0.0) frame.r[1] -= 0.5 * settings_.gravity * dt * dt, frame.v[1] -= settings_.gravity * dt;
   frame.now = now_;
   frame.gravity = settings_.gravity;
   return frame;
 }
 
-template <bool Gravity>
+template <bool Gravity, bool Lists>
 [[gnu::always_inline]] inline void Engine::scan_cell(const PairFrame& frame, const Vec& offset, std::int32_t index,
-                                                     std::int32_t skip_slot, PairSearch& search) {
-  const Cell& cell = cells_store_[index];
+                                                     std::int32_t skip, PairSearch& search) {
+  const auto scan = [&](const PairFrame& f) {
+    if constexpr (Lists) scan_list<Gravity>(index, f, skip, search);
+    else scan_slots<Gravity>(cells_store_[index], f, index, skip, search);
+  };
   if (std::any_of(offset.c.begin(), offset.c.end(), [](double o) { return o != 0.0; })) {
     PairFrame shifted = frame;  // the disk as the cell's disks see it, across a periodic boundary
     for (int a = 0; a < kDim; ++a) shifted.r[a] -= offset[a];
-    return scan_slots<Gravity>(cell, shifted, index, skip_slot, search);
+    return scan(shifted);
   }
-  scan_slots<Gravity>(cell, frame, index, skip_slot, search);
+  scan(frame);
+}
+
+template <bool Gravity>
+[[gnu::always_inline]] inline void Engine::scan_list(std::int32_t index, const PairFrame& frame, std::int32_t self,
+                                                     PairSearch& search) const {
+  for (std::int32_t k = heads_[index]; k >= 0; k = next_[k]) {
+    if (k == self) continue;
+    const ListedDisk& other = listed_[k];
+    std::array<double, kDim> r, v;
+    for (int a = 0; a < kDim; ++a) r[a] = other.state[kFieldR + a], v[a] = other.state[kFieldV + a];
+    const double when = contact_time<Gravity>(r, v, other.state[kFieldT], frame);
+    if (when < search.earliest) search = {when, index, k};
+  }
+}
+
+template <std::size_t Count>
+void Engine::search_lists(std::int32_t i, PairSearch search, const std::array<std::int32_t, Count>& cells) {
+  // One plain loop over the cells' lists, nothing shifted: what most plans and crossings
+  // of a dense gas need, without the general walk's per-cell work.
+  const PairFrame frame = frame_of(i);
+  const auto scan = [&](auto gravity) {
+    for (const std::int32_t cell : cells) scan_list<decltype(gravity)::value>(cell, frame, i, search);
+  };
+  if (settings_.gravity != 0.0) scan(std::true_type{});
+  else scan(std::false_type{});
+  take_partner(i, search);
 }
 
 template <bool Gravity>
@@ -675,8 +808,10 @@ template <bool Gravity>
 
 void Engine::take_partner(std::int32_t i, const PairSearch& search) {
   if (search.cell < 0) return;
-  Disk& d = disks_[i];
-  const auto j = static_cast<std::int32_t>(field(cells_store_[search.cell], kFieldId)[search.slot]);
+  Plan& d = plan(i);
+  const auto j = storage_ == CellStorage::lists
+                     ? search.slot
+                     : static_cast<std::int32_t>(field(cells_store_[search.cell], kFieldId)[search.slot]);
   d.pair_time = now_ + search.earliest;
   d.partner = j;
   d.partner_collisions = collisions_[j];
@@ -686,27 +821,45 @@ template <typename ForCells>
 void Engine::search_pairs(std::int32_t i, PairSearch search, ForCells&& for_cells) {
   const PairFrame frame = frame_of(i);
   const std::int32_t own = disks_[i].cell, own_slot = disks_[i].slot;
-  const auto scan = [&](auto gravity) {
+  const auto scan = [&](auto gravity, auto lists) {
     for_cells([&](std::int32_t cell, const Vec& offset) {
-      if (cells_store_[cell].size > 0)
-        scan_cell<decltype(gravity)::value>(frame, offset, cell, cell == own ? own_slot : -1, search);
+      if constexpr (decltype(lists)::value) {
+        if (heads_[cell] >= 0) scan_cell<decltype(gravity)::value, true>(frame, offset, cell, i, search);
+      } else if (cells_store_[cell].size > 0) {
+        scan_cell<decltype(gravity)::value, false>(frame, offset, cell, cell == own ? own_slot : -1, search);
+      }
     });
   };
-  if (settings_.gravity != 0.0) scan(std::true_type{});
-  else scan(std::false_type{});
+  const bool lists = storage_ == CellStorage::lists;
+  if (settings_.gravity != 0.0) {
+    if (lists) scan(std::true_type{}, std::true_type{});
+    else scan(std::true_type{}, std::false_type{});
+  } else if (lists) {
+    scan(std::false_type{}, std::true_type{});
+  } else {
+    scan(std::false_type{}, std::false_type{});
+  }
   take_partner(i, search);
 }
 
 void Engine::plan_pairs(std::int32_t i) {
-  disks_[i].pair_time = kNever;
-  disks_[i].partner = -1;
-  search_pairs(i, PairSearch{}, [&](auto&& visit) { for_each_neighbour_cell(coordinates(i), visit); });
+  Plan& p = plan(i);
+  p.pair_time = kNever;
+  p.partner = -1;
+  const CellCoordinates c = coordinates(i);
+  if (kDim == 2 && storage_ == CellStorage::lists && away_from_edges(c)) {
+    const std::int32_t centre = cell_index(c), row = cells_;  // the order of the general walk
+    return search_lists(i, PairSearch{},
+                        std::array<std::int32_t, 9>{centre - row - 1, centre - row, centre - row + 1, centre - 1, centre,
+                                                    centre + 1, centre + row - 1, centre + row, centre + row + 1});
+  }
+  search_pairs(i, PairSearch{}, [&](auto&& visit) { for_each_neighbour_cell(c, visit); });
 }
 
 void Engine::plan_boundary(std::int32_t i) {
   // Called with disk i brought to now.
   Disk& d = disks_[i];
-  const Cell& cell = cells_store_[d.cell];
+  const auto s = state(i);
   double earliest = kNever;
   std::uint8_t kind = 0;
   const double acc_y = -settings_.gravity;
@@ -715,7 +868,7 @@ void Engine::plan_boundary(std::int32_t i) {
     const bool walled = settings_.walls[a] != WallKind::periodic;
     const bool wall_above = walled && c == cells_ - 1, wall_below = walled && c == 0;
     const double lower = lower_bound_[a][c], upper = upper_bound_[a][c];
-    const double v = field(cell, kFieldV + a)[d.slot], x = field(cell, kFieldR + a)[d.slot];
+    const double v = s[kFieldV + a], x = s[kFieldR + a];
     if (a != 1 || acc_y == 0.0) {  // straight flight: only the side it moves toward
       if (v > 0.0) {
         const double t = std::max(upper - x, 0.0) / v;
@@ -730,12 +883,13 @@ void Engine::plan_boundary(std::int32_t i) {
     if (up < earliest) earliest = up, kind = static_cast<std::uint8_t>(a | kUpward | (wall_above ? kWall : 0));
     if (down < earliest) earliest = down, kind = static_cast<std::uint8_t>(a | (wall_below ? kWall : 0));
   }
-  d.boundary_time = now_ + earliest;
+  plan(i).boundary_time = now_ + earliest;
   d.boundary = kind;
 }
 
 void Engine::schedule(std::int32_t i) {
-  queue_.update(i, std::min(disks_[i].pair_time, disks_[i].boundary_time));
+  const Plan& p = plan(i);
+  queue_.update(i, std::min(p.pair_time, p.boundary_time));
 }
 
 void Engine::step() {
@@ -744,10 +898,10 @@ void Engine::step() {
   if (!std::isfinite(now_))
     throw RuntimeFailure("no event left to process: every disk is at rest");
   ++tally_.events;
-  const Disk& d = disks_[i];
-  if (d.pair_time <= d.boundary_time) {
-    const std::int32_t j = d.partner;
-    if (collisions_[j] != d.partner_collisions) {
+  const Plan& p = plan(i);
+  if (p.pair_time <= p.boundary_time) {
+    const std::int32_t j = p.partner;
+    if (collisions_[j] != p.partner_collisions) {
       ++tally_.stale_events;
       plan_pairs(i);
       schedule(i);
@@ -755,7 +909,7 @@ void Engine::step() {
       collide(i, j);
     }
   } else {
-    const std::uint8_t kind = d.boundary;
+    const std::uint8_t kind = disks_[i].boundary;
     const int axis = kind & kAxisMask, upward = (kind & kUpward) != 0;
     if (kind & kWall) hit_wall(i, 2 * axis + upward);
     else cross_cell(i, axis, upward ? 1 : -1);
@@ -806,10 +960,8 @@ void Engine::collide(std::int32_t i, std::int32_t j) {
 
 void Engine::hit_wall(std::int32_t i, int wall) {
   bring_to_now(i);
-  const Disk& d = disks_[i];
-  Cell& cell = cells_store_[d.cell];
   const int axis = wall / 2, side = wall % 2;
-  field(cell, kFieldR + axis)[d.slot] = side ? settings_.L - 0.5 : 0.5;
+  state(i)[kFieldR + axis] = side ? settings_.L - 0.5 : 0.5;
   Vec v = velocity(i);
   switch (settings_.walls[axis]) {
     case WallKind::elastic:
@@ -844,24 +996,46 @@ void Engine::hit_wall(std::int32_t i, int wall) {
 
 void Engine::cross_cell(std::int32_t i, int axis, int direction) {
   bring_to_now(i);
-  Vec r = position(i);
-  const Vec v = velocity(i);
   auto c = coordinates(i);
-  r[axis] = direction > 0 ? upper_bound_[axis][c[axis]] : lower_bound_[axis][c[axis]];  // on the boundary it crossed
+  double x = direction > 0 ? upper_bound_[axis][c[axis]] : lower_bound_[axis][c[axis]];  // on the boundary it crossed
   c[axis] += direction;
-  if (c[axis] == cells_) c[axis] = 0, r[axis] = 0.0;  // periodic wrap
-  if (c[axis] < 0) c[axis] = cells_ - 1, r[axis] = settings_.L;
-  remove(i);
-  insert(i, c, r, v, now_);
+  if (c[axis] == cells_) c[axis] = 0, x = 0.0;  // periodic wrap
+  if (c[axis] < 0) c[axis] = cells_ - 1, x = settings_.L;
+  if (storage_ == CellStorage::lists) {  // the record stays; only its links change
+    remove(i);
+    state(i)[kFieldR + axis] = x;
+    link(i, c);
+  } else {
+    Vec r = position(i);
+    const Vec v = velocity(i);
+    r[axis] = x;
+    remove(i);
+    insert(i, c, r, v, now_);
+  }
   ++tally_.cell_crossings;
   // The layer of cells that just became neighbours: one step further along `axis`, and
-  // the neighbouring rows (wrapped or clipped) along every other axis.
-  NeighbourRows rows;
-  for (int a = 0; a < kDim; ++a)
-    if (a != axis) neighbour_rows(a, c[a], rows);
-  if (neighbour_rows(axis, c[axis], rows, direction, direction) > 0)  // none beyond a wall
-    search_pairs(i, PairSearch{disks_[i].pair_time - now_},  // the planned pair event stands unless beaten
-                 [&](auto&& visit) { for_each_cell_of(rows, visit); });
+  // the neighbouring rows (wrapped or clipped) along every other axis; the planned pair
+  // event stands unless beaten.
+  const PairSearch planned{plan(i).pair_time - now_};
+  if (kDim == 2 && away_from_edges(c)) {
+    // Most crossings: three cells in a row, nothing shifted, in the order of the general walk.
+    const std::int32_t centre = cell_index(c) + (axis == 0 ? direction : direction * cells_);
+    const std::int32_t step = axis == 0 ? cells_ : 1;
+    if (storage_ == CellStorage::lists) {
+      search_lists(i, planned, std::array<std::int32_t, 3>{centre - step, centre, centre + step});
+    } else {
+      search_pairs(i, planned, [&](auto&& visit) {
+        const Vec unshifted;
+        for (std::int32_t k = centre - step; k <= centre + step; k += step) visit(k, unshifted);
+      });
+    }
+  } else {
+    NeighbourRows rows;
+    for (int a = 0; a < kDim; ++a)
+      if (a != axis) neighbour_rows(a, c[a], rows);
+    if (neighbour_rows(axis, c[axis], rows, direction, direction) > 0)  // none beyond a wall
+      search_pairs(i, planned, [&](auto&& visit) { for_each_cell_of(rows, visit); });
+  }
   plan_boundary(i);
   schedule(i);
 }
@@ -870,9 +1044,9 @@ void Engine::synchronise() {
   for (std::int32_t i = 0; i < static_cast<std::int32_t>(disks_.size()); ++i) bring_to_now(i);
   const double shift = now_;
   origin_ += shift;
-  for (auto& cell : cells_store_)
-    std::fill_n(field(cell, kFieldT), cell.size, 0.0);
-  for (auto& d : disks_) d.pair_time -= shift, d.boundary_time -= shift;
+  for (std::int32_t i = 0; i < static_cast<std::int32_t>(disks_.size()); ++i) state(i)[kFieldT] = 0.0;
+  for (std::int32_t i = 0; i < static_cast<std::int32_t>(disks_.size()); ++i)
+    plan(i).pair_time -= shift, plan(i).boundary_time -= shift;
   for (auto& h : history_) h.last_collision -= shift;
   queue_.shift(shift);
   now_ = 0.0;
@@ -908,11 +1082,9 @@ double Engine::max_overlap() const {
   for (std::int32_t i = 0; i < static_cast<std::int32_t>(disks_.size()); ++i) {
     const Vec ri = position(i);
     for_each_neighbour_cell(coordinates(i), [&](std::int32_t index, const Vec&) {
-      const Cell& cell = cells_store_[index];
-      for (std::int32_t k = 0; k < cell.size; ++k) {
-        const auto j = static_cast<std::int32_t>(field(cell, kFieldId)[k]);
+      for_each_disk_in(index, [&](std::int32_t j) {
         if (j > i) worst = std::max(worst, 1.0 - std::sqrt(norm2(separation(ri, position(j)))));
-      }
+      });
     });
   }
   return worst;
@@ -923,6 +1095,8 @@ std::size_t Engine::memory_bytes() const {
                       (collisions_.capacity() + collisions_at_adapt_.capacity()) * sizeof(std::uint32_t) +
                       history_.capacity() * sizeof(Bookkeeping) +
                       (arena_.capacity() + spare_arena_.capacity() + scratch_.capacity()) * sizeof(double) +
+                      plans_.capacity() * sizeof(Plan) + listed_.capacity() * sizeof(ListedDisk) +
+                      (heads_.capacity() + next_.capacity() + previous_.capacity()) * sizeof(std::int32_t) +
                       queue_.memory_bytes();
   return bytes;
 }
@@ -932,64 +1106,108 @@ void Engine::save(std::ostream& out) const {
   write_raw(out, settings_.N);
   write_raw(out, settings_.L);
   write_raw(out, cells_);
+  write_raw(out, storage_);
   write_raw(out, now_);
   write_raw(out, origin_);
   write_raw(out, adapted_at_);
   write_raw(out, random_.state);
   write_raw(out, tally_);
   write_vector(out, disks_);
+  std::vector<Plan> plans(disks_.size());
+  for (std::int32_t i = 0; i < static_cast<std::int32_t>(disks_.size()); ++i) plans[i] = plan(i);
+  write_vector(out, plans);
   write_vector(out, collisions_);
   write_vector(out, collisions_at_adapt_);
   write_vector(out, history_);
-  for (const auto& cell : cells_store_) {  // the order within a cell decides ties: kept
-    write_raw(out, cell.size);
+  // Cell by cell, field by field, in the stored order (it decides ties: kept).
+  std::vector<std::int32_t> ids;
+  std::vector<double> values;
+  for (std::int32_t index = 0; index < static_cast<std::int32_t>(ipow(cells_, kDim)); ++index) {
+    ids.clear();
+    for_each_disk_in(index, [&](std::int32_t j) { ids.push_back(j); });
+    values.clear();
     for (int f = 0; f < kFields; ++f)
-      out.write(reinterpret_cast<const char*>(field(cell, f)),
-                static_cast<std::streamsize>(cell.size * sizeof(double)));
+      for (const std::int32_t j : ids) values.push_back(f == kFieldId ? j : state(j)[f]);
+    write_raw(out, static_cast<std::int32_t>(ids.size()));
+    out.write(reinterpret_cast<const char*>(values.data()), static_cast<std::streamsize>(values.size() * sizeof(double)));
   }
 }
 
 void Engine::load(std::istream& in) {
+  const RuntimeFailure corrupt(
+      "checkpoint: the particle state is truncated or damaged (a full disk, an interrupted copy); rerun with "
+      "--overwrite to start afresh");
+  const RuntimeFailure mismatch(
+      "checkpoint: the particle state is of another system or another version of zerog; rerun with --overwrite to "
+      "start afresh");
   char magic[sizeof(kCheckpointMagic)];
   in.read(magic, sizeof(magic));
   std::int64_t N = 0;
   double L = 0;
   int cells = 0;
+  CellStorage storage = CellStorage::automatic;
   read_raw(in, N);
   read_raw(in, L);
   read_raw(in, cells);
+  read_raw(in, storage);
   if (!in || std::memcmp(magic, kCheckpointMagic, sizeof(magic)) != 0 || N != settings_.N ||
-      L != settings_.L || cells < 1 || cells > 32767)
-    throw RuntimeFailure("checkpoint does not match this system");
-  set_grid(cells);
+      L != settings_.L || cells < 1 || cells > 32767 ||
+      (storage != CellStorage::arrays && storage != CellStorage::lists))
+    throw mismatch;
   read_raw(in, now_);
   read_raw(in, origin_);
   read_raw(in, adapted_at_);
   read_raw(in, random_.state);
   read_raw(in, tally_);
   const auto n = static_cast<std::uint64_t>(N);
-  read_vector(in, disks_, n);
-  read_vector(in, collisions_, n);
-  read_vector(in, collisions_at_adapt_, n);
-  read_vector(in, history_, n);
-  if (!in || disks_.size() != n || collisions_.size() != n || collisions_at_adapt_.size() != n || history_.size() != n)
-    throw RuntimeFailure("checkpoint does not match this system");
+  std::vector<Plan> plans;
+  if (!in || !read_vector(in, disks_, n) || !read_vector(in, plans, n) || !read_vector(in, collisions_, n) ||
+      !read_vector(in, collisions_at_adapt_, n) || !read_vector(in, history_, n))
+    throw corrupt;
+  if (disks_.size() != n || plans.size() != n || collisions_.size() != n || collisions_at_adapt_.size() != n ||
+      history_.size() != n)
+    throw mismatch;
+  set_grid({cells, storage});
+  for (std::int32_t i = 0; i < static_cast<std::int32_t>(n); ++i) plan(i) = plans[i];
   std::uint64_t stored = 0;
-  for (auto& cell : cells_store_) {
+  std::vector<double> values;
+  std::vector<bool> seen(n, false);
+  for (std::int32_t index = 0; index < static_cast<std::int32_t>(ipow(cells_, kDim)); ++index) {
     std::int32_t size = 0;
     read_raw(in, size);
-    if (!in || size < 0 || static_cast<std::uint64_t>(size) > n - stored)
-      throw RuntimeFailure("checkpoint is truncated or corrupt");
+    if (!in || size < 0 || static_cast<std::uint64_t>(size) > n - stored) throw corrupt;
     stored += static_cast<std::uint64_t>(size);
-    cell.offset = static_cast<std::uint32_t>(arena_.size());  // packed in cell order as read
-    cell.size = size;
-    cell.capacity = capacity_for(size);
-    arena_.resize(arena_.size() + static_cast<std::size_t>(kFields) * cell.capacity, kUnused);
-    for (int f = 0; f < kFields; ++f)
-      in.read(reinterpret_cast<char*>(field(cell, f)), static_cast<std::streamsize>(size * sizeof(double)));
+    values.resize(static_cast<std::size_t>(kFields) * size);
+    in.read(reinterpret_cast<char*>(values.data()), static_cast<std::streamsize>(values.size() * sizeof(double)));
+    if (!in) throw corrupt;
+    for (std::int32_t k = 0; k < size; ++k) {  // every disk once, where its record says
+      const double id = values[static_cast<std::size_t>(kFieldId) * size + k];
+      if (!(id >= 0 && id < static_cast<double>(n)) || seen[static_cast<std::size_t>(id)]) throw corrupt;
+      const Disk& d = disks_[static_cast<std::size_t>(id)];
+      const bool placed = std::all_of(d.coords.begin(), d.coords.end(), [&](std::int16_t x) { return x >= 0 && x < cells_; });
+      if (!placed || cell_index(coordinates(static_cast<std::int32_t>(id))) != index || d.cell != index ||
+          (storage_ == CellStorage::arrays && d.slot != k))
+        throw corrupt;
+      seen[static_cast<std::size_t>(id)] = true;
+    }
+    if (storage_ == CellStorage::arrays) {
+      Cell& cell = cells_store_[index];
+      cell.offset = static_cast<std::uint32_t>(arena_.size());  // packed in cell order as read
+      cell.size = size;
+      cell.capacity = capacity_for(size);
+      arena_.resize(arena_.size() + static_cast<std::size_t>(kFields) * cell.capacity, kUnused);
+      for (int f = 0; f < kFields; ++f) std::copy_n(values.data() + f * size, size, field(cell, f));
+      continue;
+    }
+    for (std::int32_t k = size - 1; k >= 0; --k) {  // each at the head: the list keeps the stored order
+      const auto j = static_cast<std::int32_t>(values[static_cast<std::size_t>(kFieldId) * size + k]);
+      Vec r, v;
+      for (int a = 0; a < kDim; ++a) r[a] = values[(kFieldR + a) * size + k], v[a] = values[(kFieldV + a) * size + k];
+      insert(j, coordinates(j), r, v, values[static_cast<std::size_t>(kFieldT) * size + k]);
+    }
   }
-  if (!in || stored != n) throw RuntimeFailure("checkpoint is truncated or corrupt");
-  pack_arena();  // with room to grow
+  if (stored != n) throw corrupt;
+  if (storage_ == CellStorage::arrays) pack_arena();  // with room to grow
   queue_.reset(static_cast<std::int32_t>(disks_.size()));
   for (std::int32_t i = 0; i < static_cast<std::int32_t>(disks_.size()); ++i) schedule(i);
   queue_.rebuild(now_);

@@ -52,6 +52,7 @@ struct ParticleSettings {
   double checkpoint_interval = 600.0;   ///< wall-clock seconds between checkpoints, 0 = never
   double tc_time = 0.0;                 ///< TC-model duration in tau (0 = off)
   double cell_size = 0.0;               ///< neighbour-cell side in sigma (0 = the engine's cost model)
+  std::string storage = "auto";         ///< how cells hold their disks: "auto", "arrays" or "lists"
   double sample_interval = 0.0;         ///< tau between field snapshots (0 = half a mean free time)
 };
 

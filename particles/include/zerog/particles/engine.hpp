@@ -4,17 +4,21 @@
 // along -y.
 //
 // Scheduling, chosen for dilute gases (mean free path ~ 220 sigma) as well as dense ones:
-// - Cell lists storing their disks cell by cell, field by field (cell-major), in one arena
-//   laid out in cell order: a neighbour scan is one vectorised pass (AVX-512, AVX2 or SSE2,
-//   chosen at load time, bitwise alike), so cells holding ~10 disks cost little more to
-//   scan than cells holding one, and a dilute free path takes a few crossings instead of
-//   twenty.
+// - Two ways to store the cells' disks, chosen by the cost model below. Arrays: cell by
+//   cell, field by field (cell-major), in one arena laid out in cell order: a neighbour scan
+//   is one vectorised pass (AVX-512, AVX2 or SSE2, chosen at load time, bitwise alike), so
+//   cells holding ~10 disks cost little more to scan than cells holding one, and a dilute
+//   free path takes a few crossings instead of twenty. Lists: one 64-byte record per disk,
+//   linked into its cell's list: a crossing relinks the record instead of moving its fields,
+//   and a disk's state is one load, which suits cells of about one disk (dense or clustered
+//   gases), where there is nothing to vectorise.
 // - Cells with a skin: a disk changes cell only once it is 0.4 (side - sigma) past the
 //   edge, so a disk near an edge does not cross back and forth (a quarter fewer crossings
 //   in a gas at packing fraction 0.1).
-// - The cell side minimises a cost model (crossings against predictions, engine.cpp), fed
-//   with the measured event rate of every disk and re-chosen every 32 N events: clusters
-//   get small cells, a dilute gas large ones; `cell_size` fixes it instead.
+// - The cell side and the storage minimise a cost model (crossings against predictions,
+//   engine.cpp), fed with the measured event rate of every disk and re-chosen every 32 N
+//   events: clusters get small cells in lists, a dilute gas large ones in arrays;
+//   `cell_size` and `storage` fix them instead.
 // - One calendar entry per particle: the earlier of its best pair event and its next
 //   boundary event (cell crossing or wall). A crossing keeps the pair event and only
 //   checks the disks of the cells that just became neighbours.
@@ -47,6 +51,9 @@ struct PairFrame {
   double now = 0, gravity = 0;
 };
 
+/// How the cells hold their disks (engine.hpp, top): chosen by the cost model, or fixed.
+enum class CellStorage : std::uint8_t { automatic, arrays, lists };
+
 struct EngineSettings {
   std::int64_t N = 0;
   double L = 0;                      ///< box side in sigma
@@ -57,6 +64,7 @@ struct EngineSettings {
   double gravity = 0;                ///< along -y
   double tc_time = 0;                ///< TC model: elastic if either disk collided this recently
   double cell_size = 0;              ///< 0: chosen from the density
+  CellStorage storage = CellStorage::automatic;
   std::uint64_t seed = 1;
 
   static EngineSettings from_case(const Case& c);
@@ -91,6 +99,7 @@ class Engine {
   const Tally& tally() const { return tally_; }
   double cell_side() const { return cell_side_; }
   int cells_per_side() const { return cells_; }
+  CellStorage storage() const { return storage_; }  ///< arrays or lists, never automatic
 
   /// Position and velocity of disk i at the current time (read-only; measuring never
   /// changes the dynamics).
@@ -114,15 +123,18 @@ class Engine {
   static constexpr std::uint64_t kResetEvents = std::uint64_t{1} << 22;
 
  private:
-  // By disk id: the planned events and where the disk's state lives.
+  // By disk id: where the disk's state lives, and its next boundary event's kind.
   struct Disk {
+    std::int32_t cell = 0, slot = 0;          // cell index and position in its arrays
+    std::array<std::int16_t, kDim> coords{};  // cell coordinates (at most 32767 cells a side)
+    std::uint8_t boundary = 0;                // packed boundary event
+  };
+  // By disk id: the planned events.
+  struct Plan {
     double pair_time = kNever;      // best pair event ...
     double boundary_time = kNever;  // ... and next cell crossing or wall hit
     std::int32_t partner = -1;
-    std::uint32_t partner_collisions = 0;   // the partner's collision count when predicted
-    std::int32_t cell = 0, slot = 0;        // cell index and position in its arrays
-    std::array<std::int16_t, kDim> coords{};  // cell coordinates (at most 32767 cells a side)
-    std::uint8_t boundary = 0;              // packed boundary event
+    std::uint32_t partner_collisions = 0;  // the partner's collision count when predicted
   };
   // The disks of one cell, field by field (r, v, local time t, id), as kFields * capacity
   // doubles in one arena shared by all cells and laid out in cell order: a neighbour scan
@@ -142,6 +154,34 @@ class Engine {
   }
   static constexpr int kFieldR = 0, kFieldV = kDim, kFieldT = 2 * kDim, kFieldId = 2 * kDim + 1,
                        kFields = 2 * kDim + 2;
+  // Lists: what an event and a neighbour's prediction read of a disk, in one cache line:
+  // its state (the fields above but the id, which is its index) and its plan. The links of
+  // the cells' lists are apart (next_, previous_), small enough to stay in cache.
+  struct alignas(64) ListedDisk {
+    double state[2 * kDim + 1];
+    Plan plan;
+  };
+  Plan& plan(std::int32_t i) { return storage_ == CellStorage::lists ? listed_[i].plan : plans_[i]; }
+  const Plan& plan(std::int32_t i) const { return storage_ == CellStorage::lists ? listed_[i].plan : plans_[i]; }
+  // A disk's fields wherever they live: field f is base[f * stride].
+  template <typename T>
+  struct StateView {
+    T* base;
+    std::ptrdiff_t stride;
+    T& operator[](int f) const { return base[f * stride]; }
+  };
+  StateView<double> state(std::int32_t i) {
+    if (storage_ == CellStorage::lists) return {listed_[i].state, 1};
+    const Disk& d = disks_[i];
+    const Cell& cell = cells_store_[d.cell];
+    return {arena_.data() + cell.offset + d.slot, cell.capacity};
+  }
+  StateView<const double> state(std::int32_t i) const {
+    if (storage_ == CellStorage::lists) return {listed_[i].state, 1};
+    const Disk& d = disks_[i];
+    const Cell& cell = cells_store_[d.cell];
+    return {arena_.data() + cell.offset + d.slot, cell.capacity};
+  }
   // Boundary event of a disk, packed: axis in the low bits, then direction and wall flags.
   static constexpr std::uint8_t kUpward = 1 << 4, kWall = 1 << 5, kAxisMask = 0x0f;
   struct Bookkeeping {  // per-disk history for the TC model and collapse detection
@@ -151,15 +191,28 @@ class Engine {
 
   void place_disks();
   using CellCoordinates = std::array<int, kDim>;
-  void set_grid(int cells_per_side);
-  /// Moves every disk into a grid of the given cells a side and re-plans every disk.
-  void rebin_all(int cells_per_side);
-  /// Re-chooses the cell side from the state (automatic cell size only).
+  struct Grid {
+    int cells_per_side = 1;
+    CellStorage storage = CellStorage::arrays;
+  };
+  void set_grid(const Grid& grid);
+  /// Moves every disk into the given grid and re-plans every disk.
+  void rebin_all(const Grid& grid);
+  /// Re-chooses the cell side and storage from the state (automatic cell size only).
   void adapt_grid();
-  /// The cells a side, in [fewest, most], of least expected work (cost model in engine.cpp);
-  /// with keep_unless_gain, the present grid unless the best is kAdaptGain cheaper.
-  int grid_for_cost(int fewest, int most, bool keep_unless_gain) const;
+  /// The grid with cells a side in [fewest, most] of least expected work (cost model in
+  /// engine.cpp), among the storages the settings allow; with keep_unless_gain, the present
+  /// grid unless the best is kAdaptGain cheaper.
+  Grid grid_for_cost(int fewest, int most, bool keep_unless_gain) const;
+  bool occupied(std::int32_t cell) const {
+    return storage_ == CellStorage::lists ? heads_[cell] >= 0 : cells_store_[cell].size > 0;
+  }
+  /// Calls visit(disk id) for the disks of a cell, in their stored order.
+  template <typename Visit>
+  void for_each_disk_in(std::int32_t cell, Visit&& visit) const;
   void insert(std::int32_t i, const CellCoordinates& cell, const Vec& r, const Vec& v, double t);
+  /// Lists: puts disk i at the head of the cell's list.
+  void link(std::int32_t i, const CellCoordinates& cell);
   /// Moves a full cell to a place with room for more.
   void grow(Cell& cell);
   /// Lays the cells out in cell order again, each occupied one with room for one more disk.
@@ -175,16 +228,21 @@ class Engine {
   PairFrame frame_of(std::int32_t i) const;
   struct PairSearch {  // the earliest contact found so far (time from now) and where
     double earliest = kNever;
-    std::int32_t cell = -1, slot = -1;
+    std::int32_t cell = -1, slot = -1;  // slot: in the cell's arrays, or the disk's id in lists
   };
   /// Keeps the earliest contact of the frame's disk with the disks of a (non-empty) cell,
   /// its slot `skip_slot` excluded, if it beats the search's.
-  template <bool Gravity>
-  void scan_cell(const PairFrame& frame, const Vec& offset, std::int32_t cell, std::int32_t skip_slot,
+  template <bool Gravity, bool Lists>
+  void scan_cell(const PairFrame& frame, const Vec& offset, std::int32_t cell, std::int32_t skip,
                  PairSearch& search);
   template <bool Gravity>
   void scan_slots(const Cell& cell, const PairFrame& frame, std::int32_t index, std::int32_t skip_slot,
                   PairSearch& search);
+  template <bool Gravity>
+  void scan_list(std::int32_t index, const PairFrame& frame, std::int32_t self, PairSearch& search) const;
+  /// Lists: search_pairs over the given cells, none across a periodic seam.
+  template <std::size_t Count>
+  void search_lists(std::int32_t i, PairSearch search, const std::array<std::int32_t, Count>& cells);
   template <bool Gravity>
   void scan_with_kernel(const Cell& cell, const PairFrame& frame, std::int32_t index, std::int32_t skip_slot,
                         PairSearch& search);
@@ -203,6 +261,13 @@ class Engine {
   std::int32_t cell_index(const CellCoordinates& c) const;
   CellCoordinates coordinates(std::int32_t i) const;
   CellCoordinates cell_of(const Vec& r) const;
+  /// Neither in the first nor the last row along any axis: the 3^d cells around are
+  /// inside the grid, none across a wall or a periodic seam.
+  bool away_from_edges(const CellCoordinates& c) const {
+    for (int a = 0; a < kDim; ++a)
+      if (c[a] <= 0 || c[a] >= cells_ - 1) return false;
+    return true;
+  }
   struct NeighbourRows {  // per axis: the rows of cells, and where their disks appear
     std::array<std::array<int, 3>, kDim> index{};
     std::array<std::array<double, 3>, kDim> offset{};  // +-L across a periodic boundary
@@ -218,23 +283,34 @@ class Engine {
   void for_each_neighbour_cell(const CellCoordinates& cell, Visit&& visit) const;
 
   EngineSettings settings_;
+  CellStorage storage_ = CellStorage::arrays;
   int cells_ = 1;
   double cell_side_ = 1;
   double skin_ = 0;  // how far past its cell's edge a disk stays registered in it
   // Per axis and row: where a disk registered there leaves it, below and above (the row's
   // edges widened by the skin, or a wall).
   std::array<std::vector<double>, kDim> lower_bound_, upper_bound_;
-  int min_cells_per_side_ = 1, max_cells_per_side_ = 1;
+  int min_cells_per_side_ = 1;
+  std::array<int, 2> max_cells_per_side_{1, 1};  // by memory: arrays, lists
+  int most_cells_per_side() const {
+    return settings_.storage == CellStorage::arrays  ? max_cells_per_side_[0]
+           : settings_.storage == CellStorage::lists ? max_cells_per_side_[1]
+                                                     : std::max(max_cells_per_side_[0], max_cells_per_side_[1]);
+  }
   bool any_periodic_ = false;
   double now_ = 0, origin_ = 0;
   double collapse_interval_ = 0;
   std::uint64_t adapt_interval_ = 0;  // events between cell-size choices (0: fixed size)
   double adapted_at_ = 0;             // absolute time of the last choice
   std::vector<Disk> disks_;
+  std::vector<Plan> plans_;  // arrays (lists keep them in listed_)
   std::vector<Cell> cells_store_;
   std::vector<double> arena_;        // every cell's fields (Cell)
   std::vector<double> spare_arena_;  // where the next packing goes
   std::vector<std::vector<std::uint32_t>> free_places_;  // by capacity class: places cells left
+  std::vector<ListedDisk> listed_;   // lists: by disk id
+  std::vector<std::int32_t> heads_;  // lists: each cell's first disk, -1 if empty
+  std::vector<std::int32_t> next_, previous_;  // lists: the disks after and before each, -1 at the ends
   std::vector<std::uint32_t> collisions_;           // velocity changes of each disk
   std::vector<std::uint32_t> collisions_at_adapt_;  // ... at the last cell-size choice
   std::vector<Bookkeeping> history_;

@@ -81,8 +81,10 @@ class EventQueue {
   // position -(slot + 2).
   static std::int32_t heap_slot(std::int32_t position) { return -(position + 2); }
 
+  // Keys are never below the time origin (0), so truncation is the floor, without the
+  // library call std::floor is on the baseline instruction set.
   std::int64_t bucket_of(double t) const {
-    const double b = std::floor(t * inverse_width_);
+    const double b = t * inverse_width_;
     return b < 9e18 ? static_cast<std::int64_t>(b) : std::numeric_limits<std::int64_t>::max();
   }
   bool before(std::int32_t a, std::int32_t b) const {
