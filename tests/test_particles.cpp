@@ -185,30 +185,39 @@ TEST(Engine, CellGridFollowsTheDensityExactlyAndResumesBitForBit) {
 }
 
 TEST(Engine, StorageFollowsTheGasAsItClustersAndResumesBitForBit) {
-  // A gas at packing fraction 0.1 starts uniform in arrays of a few disks a cell; as it
-  // clusters (alpha = 0.5, TC model) the cost model moves it into lists of one-sigma cells.
-  // The energy budget closes to round-off through the change, no disk overlaps, and a
-  // checkpoint taken after the change resumes bit for bit.
+  // A gas at packing fraction 0.07 starts uniform in lists of cells of about one disk; as
+  // it cools and clusters (alpha = 0.5, TC model) the cost model moves it into arrays, then
+  // into lists of one-sigma cells. The energy budget closes to round-off through both
+  // changes, no disk overlaps, and a checkpoint taken in arrays resumes bit for bit through
+  // the change back.
   const std::string toml =
-      "[physics]\nL_sigma = 125\nN = 2000\nalpha = 0.5\n[walls]\nx = \"periodic\"\ny = \"periodic\"\n"
+      "[physics]\nL_sigma = 150\nN = 2000\nalpha = 0.5\n[walls]\nx = \"periodic\"\ny = \"periodic\"\n"
       "[particles]\ntc_time = 1e-4\n";
   auto engine = make_engine(toml);
-  ASSERT_EQ(engine.storage(), CellStorage::arrays);
+  ASSERT_EQ(engine.storage(), CellStorage::lists);
   const double start_energy = engine.kinetic_energy();
   double worst_overlap = 0;
-  while (engine.storage() == CellStorage::arrays && engine.tally().events < 5000000) {
-    engine.step();
-    if (engine.tally().events % 50000 == 0) worst_overlap = std::max(worst_overlap, engine.max_overlap());
-  }
-  ASSERT_EQ(engine.storage(), CellStorage::lists) << "the storage never changed";
-  for (int k = 0; k < 200000; ++k) engine.step();
+  const auto run_until = [&](Engine& e, CellStorage storage, Engine* twin) {
+    const std::uint64_t limit = e.tally().events + 5000000;
+    while (e.storage() != storage && e.tally().events < limit) {
+      e.step();
+      if (twin) twin->step();
+      if (e.tally().events % 50000 == 0) worst_overlap = std::max(worst_overlap, e.max_overlap());
+    }
+  };
+  run_until(engine, CellStorage::arrays, nullptr);
+  ASSERT_EQ(engine.storage(), CellStorage::arrays) << "the gas never moved into arrays";
+  for (int k = 0; k < 100000; ++k) engine.step();
   std::stringstream saved;
   engine.save(saved);
   auto resumed = make_engine(toml, {{"particles.seed", "5"}});
   resumed.load(saved);
-  EXPECT_EQ(resumed.storage(), CellStorage::lists);
+  EXPECT_EQ(resumed.storage(), CellStorage::arrays);
   EXPECT_EQ(resumed.cells_per_side(), engine.cells_per_side());
-  for (int k = 0; k < 500000; ++k) engine.step(), resumed.step();
+  run_until(engine, CellStorage::lists, &resumed);
+  ASSERT_EQ(engine.storage(), CellStorage::lists) << "the gas never moved back into lists";
+  for (int k = 0; k < 100000; ++k) engine.step(), resumed.step();
+  EXPECT_EQ(resumed.storage(), CellStorage::lists);
   for (std::int64_t i = 0; i < engine.size(); ++i)
     for (int a = 0; a < kDim; ++a) {
       ASSERT_EQ(engine.position(i)[a], resumed.position(i)[a]);
@@ -220,6 +229,20 @@ TEST(Engine, StorageFollowsTheGasAsItClustersAndResumesBitForBit) {
   EXPECT_GT(lost, 0.5 * start_energy);
   EXPECT_LT(std::abs(engine.kinetic_energy() - (start_energy - lost)), 1e-11 * start_energy);
   EXPECT_LT(std::max(worst_overlap, engine.max_overlap()), 1e-9);
+}
+
+TEST(Engine, BothStoragesRunTheSameTrajectory) {
+  // The storage changes where a disk's state lives, not what is computed from it: on the
+  // same cells the two make the same predictions in the same order, so they run the same
+  // events bit for bit.
+  auto arrays = make_engine(kPeriodicElastic, {{"particles.cell_size", "2"}, {"particles.storage", "arrays"}});
+  auto lists = make_engine(kPeriodicElastic, {{"particles.cell_size", "2"}, {"particles.storage", "lists"}});
+  for (int k = 0; k < 300000; ++k) arrays.step(), lists.step();
+  ASSERT_EQ(arrays.time(), lists.time());
+  for (std::int64_t i = 0; i < arrays.size(); ++i)
+    for (int a = 0; a < kDim; ++a) ASSERT_EQ(arrays.position(i)[a], lists.position(i)[a]);
+  EXPECT_EQ(arrays.tally().pair_collisions, lists.tally().pair_collisions);
+  EXPECT_EQ(arrays.tally().cell_crossings, lists.tally().cell_crossings);
 }
 
 TEST(Engine, SameSeedSameRunOtherSeedOtherRun) {

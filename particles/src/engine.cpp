@@ -17,19 +17,29 @@ namespace {
 
 /// Cells of at most this many disks are scanned inline, without the vector kernel.
 constexpr std::int32_t kScalarScan = 2;
-/// Cost model of the cell size and storage, in units of one slot of the vectorised kernel
-/// (about 2 ns on this machine class). Arrays: an event's fixed cost (queue update, boundary
-/// time, state update, a crossing's move between cells), a cell visit, one inline (scalar)
-/// prediction, and a kernel call's slots with its padding to whole blocks. Lists: a
-/// crossing's fixed cost (relinking included), a cell visit (its list head, often a
-/// mispredicted branch) and one prediction (a disk's record); the fit cannot tell a pair
-/// event's fixed cost from its nine visits, and puts it in the visits. Fitted to the times
-/// per collision of bench/engine_bench (a), (b), (c), (e) and of elastic periodic gases at
-/// packing fractions 0.02 and 0.005 over cell sides 1.05 to 138 sigma, each storage
-/// measured, the slot's cost held at 2 ns (free, the fit makes it 0.5 ns and picks cells a
-/// half too large in (a)); docs/particles.md has the fit and its errors.
-constexpr double kEventCost = 75.1, kCellVisitCost = 8.3, kScalarPredictionCost = 8.6, kKernelPadding = 2;
-constexpr double kListEventCost = 0, kListCrossingCost = 17.5, kListCellVisitCost = 18.9, kListPredictionCost = 3.65;
+/// Cost model of the cell size and storage. Prices of arrays: an event's fixed cost (queue
+/// update, boundary time, state update, a crossing's move between cells), a cell visit, one
+/// inline (scalar) prediction, a kernel call and its padding to whole blocks, each slot 1.
+/// Prices of lists: a pair event's and a crossing's fixed costs (relinking included), a
+/// cell visit (its list head, often a mispredicted branch), one prediction (a disk's record).
+struct ArraysPrices {
+  double event, visit, scalar_prediction, kernel_call, kernel_padding;
+};
+struct ListsPrices {
+  double event, crossing, visit, prediction;
+};
+/// The side in arrays: fitted to instruction counts of bench/engine_bench over cell sides, in
+/// kernel predictions; it picks 78 sigma at packing fraction 1e-3 (best measured ~90, flat)
+/// and 2.5 sigma at 0.1 (best measured 2-2.5).
+constexpr ArraysPrices kArraysWork{43, 1, 4, 3, 2};
+/// Arrays against lists: fitted to the measured times per collision of bench/engine_bench
+/// (a), (c), (e) and of elastic periodic gases at packing fractions 0.02 and 0.005 over cell
+/// sides 1.05 to 138 sigma, each storage, in units of about 2 ns (a kernel slot's cost, held
+/// there: free, the fit makes it 0.5 ns). The fit cannot tell a pair event's fixed cost in
+/// lists from its nine visits and puts it in the visits; (b), whose 220 disks stay in the
+/// core's cache, is left out of the lists' fit. 14 % and 6 % rms; docs/particles.md.
+constexpr ArraysPrices kArraysTime{75.1, 8.3, 8.6, 0, 2};
+constexpr ListsPrices kListsTime{0, 23.0, 17.3, 4.6};
 /// The cell side is re-chosen every kAdaptEventsPerDisk * N events, among sides within a
 /// factor kAdaptRange of the present one, and changed only if the model expects a gain of
 /// more than kAdaptGain.
@@ -280,7 +290,6 @@ void Engine::set_grid(const Grid& grid) {
   }
   const auto count = static_cast<std::size_t>(ipow(cells_, kDim));
   free_places_.clear();
-  // The plans move with the storage (rebin_all re-plans every disk anyway).
   if (storage_ == CellStorage::lists) {
     heads_.assign(count, -1);
     listed_.resize(disks_.size());
@@ -289,12 +298,10 @@ void Engine::set_grid(const Grid& grid) {
     release(cells_store_);
     release(arena_);
     release(spare_arena_);
-    release(plans_);
   } else {
     cells_store_.assign(count, Cell{});
     arena_.clear();
     spare_arena_.clear();
-    plans_.resize(disks_.size());
     release(heads_);
     release(listed_);
     release(next_);
@@ -585,24 +592,36 @@ Engine::Grid Engine::grid_for_cost(int fewest, int most, bool keep_unless_gain) 
                           : 2.0 * std::sqrt(std::numbers::pi) * density * chi * std::sqrt(settings_.T_initial);
   }
   const double full = ipow(3, kDim), layer = ipow(3, kDim - 1);
-  // Each disk's cell in a candidate grid, by sorting (a grid may have far more cells than
-  // disks), then how many share it.
-  std::vector<std::pair<std::int64_t, std::int32_t>> in_cell(static_cast<std::size_t>(n));
-  std::vector<std::int32_t> sharing(static_cast<std::size_t>(n));
+  // How many disks share each disk's cell in a candidate grid: counted in a table when the
+  // grid has at most kMaxCellsPerDisk cells a disk, by sorting otherwise (lists may have
+  // far more cells than disks).
+  std::vector<std::pair<std::int64_t, std::int32_t>> in_cell;
+  std::vector<std::int32_t> sharing(static_cast<std::size_t>(n)), count;
+  std::vector<std::int64_t> cell(static_cast<std::size_t>(n));
   auto occupancy = [&](int m) {
     const double side = settings_.L / m;
     for (std::int32_t i = 0; i < n; ++i) {
       std::int64_t k = 0;
       for (int a = kDim - 1; a >= 0; --a) k = k * m + std::clamp(static_cast<int>(r[i][a] / side), 0, m - 1);
-      in_cell[i] = {k, i};
+      cell[i] = k;
     }
+    const double cells = std::pow(static_cast<double>(m), kDim);
+    if (cells <= kMaxCellsPerDisk * std::max(n, 1)) {
+      count.assign(static_cast<std::size_t>(cells), 0);
+      for (std::int32_t i = 0; i < n; ++i) ++count[cell[i]];
+      for (std::int32_t i = 0; i < n; ++i) sharing[i] = count[cell[i]];
+      return;
+    }
+    in_cell.resize(static_cast<std::size_t>(n));
+    for (std::int32_t i = 0; i < n; ++i) in_cell[i] = {cell[i], i};
     std::sort(in_cell.begin(), in_cell.end());
     for (std::int32_t first = 0, last = 0; first < n; first = last) {
       while (last < n && in_cell[last].first == in_cell[first].first) ++last;
       for (std::int32_t k = first; k < last; ++k) sharing[in_cell[k].second] = last - first;
     }
   };
-  auto cost = [&](int m, CellStorage storage) {
+  // Expected work of a grid of m cells a side, for the occupancy last computed.
+  auto work = [&](int m, CellStorage storage, const ArraysPrices& arrays) {
     const double side = settings_.L / m, skin = kSkinFraction * std::max(side - 1.0, 0.0);
     double total = 0;
     for (std::int32_t i = 0; i < n; ++i) {
@@ -612,37 +631,52 @@ Engine::Grid Engine::grid_for_cost(int fewest, int most, bool keep_unless_gain) 
       const double free_path = rate[i] > 0 ? speed[i] / rate[i] : kNever;
       const double crossings = speed[i] / (side + 2.0 * skin * side / (side + free_path));
       if (storage == CellStorage::lists) {
-        const double scan = kListCellVisitCost + kListPredictionCost * others;
-        total += rate[i] * (kListEventCost + full * scan) + crossings * (kListCrossingCost + layer * scan);
+        const double scan = kListsTime.visit + kListsTime.prediction * others;
+        total += rate[i] * (kListsTime.event + full * scan) + crossings * (kListsTime.crossing + layer * scan);
       } else {
-        const double scan = kCellVisitCost + (others <= kScalarScan ? kScalarPredictionCost * others
-                                                                     : kKernelPadding + others);
-        total += rate[i] * (kEventCost + full * scan) + crossings * (kEventCost + layer * scan);
+        const double scan = arrays.visit + (others <= kScalarScan ? arrays.scalar_prediction * others
+                                                                  : arrays.kernel_call + arrays.kernel_padding + others);
+        total += rate[i] * (arrays.event + full * scan) + crossings * (arrays.event + layer * scan);
       }
     }
     return total;
   };
-  std::vector<CellStorage> storages{settings_.storage};
-  if (settings_.storage == CellStorage::automatic) storages = {CellStorage::arrays, CellStorage::lists};
   const bool fixed = settings_.cell_size > 0;  // a side the settings fix: either storage, whatever its memory
-  Grid best{cells_, storage_};
-  double best_cost = kNever;
+  const auto allowed = [&](int m, CellStorage storage) {
+    return (settings_.storage == CellStorage::automatic || settings_.storage == storage) &&
+           (fixed || m <= max_cells_per_side_[storage == CellStorage::lists]);
+  };
+  // The best side of each storage (arrays by their work, lists by their time), then the
+  // storage of the shorter time.
+  struct Choice {
+    int cells = -1;
+    double work = kNever, time = kNever;
+  };
+  Choice arrays, lists;
   int last = -1;
   for (double m = fewest; m < most + 0.5; m *= kAdaptStep) {
     const int candidate = static_cast<int>(std::lround(m));
     if (candidate == last) continue;
     last = candidate;
     occupancy(candidate);
-    for (const CellStorage storage : storages) {
-      if (!fixed && candidate > max_cells_per_side_[storage == CellStorage::lists]) continue;
-      const double c = cost(candidate, storage);
-      if (c < best_cost) best = {candidate, storage}, best_cost = c;
+    if (allowed(candidate, CellStorage::arrays)) {
+      const double w = work(candidate, CellStorage::arrays, kArraysWork);
+      if (w < arrays.work) arrays = {candidate, w, work(candidate, CellStorage::arrays, kArraysTime)};
+    }
+    if (allowed(candidate, CellStorage::lists)) {
+      const double t = work(candidate, CellStorage::lists, kArraysTime);
+      if (t < lists.time) lists = {candidate, t, t};
     }
   }
-  if (best_cost == kNever) return {cells_, storage_};
+  if (arrays.cells < 0 && lists.cells < 0) return {cells_, storage_};
+  const bool in_lists = lists.time < arrays.time;
+  const Grid best{in_lists ? lists.cells : arrays.cells, in_lists ? CellStorage::lists : CellStorage::arrays};
   if (!keep_unless_gain) return best;
   occupancy(cells_);
-  return best_cost > (1.0 - kAdaptGain) * cost(cells_, storage_) ? Grid{cells_, storage_} : best;
+  const bool both_arrays = best.storage == CellStorage::arrays && storage_ == CellStorage::arrays;
+  const double now_cost = both_arrays ? work(cells_, storage_, kArraysWork) : work(cells_, storage_, kArraysTime);
+  const double best_cost = both_arrays ? arrays.work : in_lists ? lists.time : arrays.time;
+  return best_cost > (1.0 - kAdaptGain) * now_cost ? Grid{cells_, storage_} : best;
 }
 
 void Engine::adapt_grid() {
@@ -1095,7 +1129,7 @@ std::size_t Engine::memory_bytes() const {
                       (collisions_.capacity() + collisions_at_adapt_.capacity()) * sizeof(std::uint32_t) +
                       history_.capacity() * sizeof(Bookkeeping) +
                       (arena_.capacity() + spare_arena_.capacity() + scratch_.capacity()) * sizeof(double) +
-                      plans_.capacity() * sizeof(Plan) + listed_.capacity() * sizeof(ListedDisk) +
+                      listed_.capacity() * sizeof(ListedDisk) +
                       (heads_.capacity() + next_.capacity() + previous_.capacity()) * sizeof(std::int32_t) +
                       queue_.memory_bytes();
   return bytes;

@@ -123,18 +123,20 @@ class Engine {
   static constexpr std::uint64_t kResetEvents = std::uint64_t{1} << 22;
 
  private:
-  // By disk id: where the disk's state lives, and its next boundary event's kind.
-  struct Disk {
-    std::int32_t cell = 0, slot = 0;          // cell index and position in its arrays
-    std::array<std::int16_t, kDim> coords{};  // cell coordinates (at most 32767 cells a side)
-    std::uint8_t boundary = 0;                // packed boundary event
-  };
-  // By disk id: the planned events.
+  // A disk's planned events.
   struct Plan {
     double pair_time = kNever;      // best pair event ...
     double boundary_time = kNever;  // ... and next cell crossing or wall hit
     std::int32_t partner = -1;
     std::uint32_t partner_collisions = 0;  // the partner's collision count when predicted
+  };
+  // By disk id: its plan (arrays; lists keep it beside the state), where its state lives,
+  // and its next boundary event's kind; what an event reads first, in one record.
+  struct Disk {
+    Plan plan;
+    std::int32_t cell = 0, slot = 0;          // cell index and position in its arrays
+    std::array<std::int16_t, kDim> coords{};  // cell coordinates (at most 32767 cells a side)
+    std::uint8_t boundary = 0;                // packed boundary event
   };
   // The disks of one cell, field by field (r, v, local time t, id), as kFields * capacity
   // doubles in one arena shared by all cells and laid out in cell order: a neighbour scan
@@ -161,8 +163,8 @@ class Engine {
     double state[2 * kDim + 1];
     Plan plan;
   };
-  Plan& plan(std::int32_t i) { return storage_ == CellStorage::lists ? listed_[i].plan : plans_[i]; }
-  const Plan& plan(std::int32_t i) const { return storage_ == CellStorage::lists ? listed_[i].plan : plans_[i]; }
+  Plan& plan(std::int32_t i) { return storage_ == CellStorage::lists ? listed_[i].plan : disks_[i].plan; }
+  const Plan& plan(std::int32_t i) const { return storage_ == CellStorage::lists ? listed_[i].plan : disks_[i].plan; }
   // A disk's fields wherever they live: field f is base[f * stride].
   template <typename T>
   struct StateView {
@@ -303,7 +305,6 @@ class Engine {
   std::uint64_t adapt_interval_ = 0;  // events between cell-size choices (0: fixed size)
   double adapted_at_ = 0;             // absolute time of the last choice
   std::vector<Disk> disks_;
-  std::vector<Plan> plans_;  // arrays (lists keep them in listed_)
   std::vector<Cell> cells_store_;
   std::vector<double> arena_;        // every cell's fields (Cell)
   std::vector<double> spare_arena_;  // where the next packing goes
