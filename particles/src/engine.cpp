@@ -45,8 +45,8 @@ constexpr ListsPrices kListsTime{0, 23.0, 17.3, 4.6};
 /// more than kAdaptGain.
 constexpr std::uint64_t kAdaptEventsPerDisk = 32;
 /// Every kWideAdaptEvery-th choice looks at every side: the other storage's best side can
-/// be far from the present one (a clustered gas: 7 sigma cells in arrays, 1.5 in lists),
-/// with dearer sides between.
+/// be far from the present one (a clustered gas runs in arrays of about 3 sigma or in lists
+/// of about 1 sigma, with dearer sides between).
 constexpr std::uint64_t kWideAdaptEvery = 8;
 constexpr double kAdaptRange = 2.0, kAdaptStep = 1.1, kAdaptGain = 0.1;
 /// The kernel scans whole blocks of this many slots: cells of more than kScalarScan disks
@@ -569,13 +569,12 @@ void Engine::place_disks() {
 }
 
 Engine::Grid Engine::grid_for_cost(int fewest, int most, bool keep_unless_gain) const {
-  // Expected work per unit time of a grid of m cells a side, in pair predictions: every
+  // Expected work per unit time of a grid of m cells a side, at each storage's prices: every
   // velocity change scans the 3^d cells around the disk, every crossing the 3^(d-1) that
   // became neighbours. A disk crosses cell boundaries at about its speed over the side
   // when its free path is long; a short one would make it cross back and forth, which the
   // skin stops: then it needs about side + 2 skin between crossings.
   // Event rates are those measured since the last choice, or the uniform gas's at start.
-  // Each storage has its own prices (the constants at the top).
   const auto n = static_cast<std::int32_t>(disks_.size());
   const double elapsed = time() - adapted_at_;
   const double density = static_cast<double>(n) / std::pow(settings_.L, kDim);
@@ -621,7 +620,7 @@ Engine::Grid Engine::grid_for_cost(int fewest, int most, bool keep_unless_gain) 
     }
   };
   // Expected work of a grid of m cells a side, for the occupancy last computed.
-  auto work = [&](int m, CellStorage storage, const ArraysPrices& arrays) {
+  auto work = [&](int m, auto&& price_of_disk) {
     const double side = settings_.L / m, skin = kSkinFraction * std::max(side - 1.0, 0.0);
     double total = 0;
     for (std::int32_t i = 0; i < n; ++i) {
@@ -630,16 +629,22 @@ Engine::Grid Engine::grid_for_cost(int fewest, int most, bool keep_unless_gain) 
       const std::int32_t others = sharing[i] - 1;
       const double free_path = rate[i] > 0 ? speed[i] / rate[i] : kNever;
       const double crossings = speed[i] / (side + 2.0 * skin * side / (side + free_path));
-      if (storage == CellStorage::lists) {
-        const double scan = kListsTime.visit + kListsTime.prediction * others;
-        total += rate[i] * (kListsTime.event + full * scan) + crossings * (kListsTime.crossing + layer * scan);
-      } else {
-        const double scan = arrays.visit + (others <= kScalarScan ? arrays.scalar_prediction * others
-                                                                  : arrays.kernel_call + arrays.kernel_padding + others);
-        total += rate[i] * (arrays.event + full * scan) + crossings * (arrays.event + layer * scan);
-      }
+      total += price_of_disk(others, rate[i], crossings);
     }
     return total;
+  };
+  auto in_arrays = [&](int m, const ArraysPrices& price) {
+    return work(m, [&](std::int32_t others, double velocity_changes, double crossings) {
+      const double scan = price.visit + (others <= kScalarScan ? price.scalar_prediction * others
+                                                               : price.kernel_call + price.kernel_padding + others);
+      return velocity_changes * (price.event + full * scan) + crossings * (price.event + layer * scan);
+    });
+  };
+  auto in_lists = [&](int m) {
+    return work(m, [&](std::int32_t others, double velocity_changes, double crossings) {
+      const double scan = kListsTime.visit + kListsTime.prediction * others;
+      return velocity_changes * (kListsTime.event + full * scan) + crossings * (kListsTime.crossing + layer * scan);
+    });
   };
   const bool fixed = settings_.cell_size > 0;  // a side the settings fix: either storage, whatever its memory
   const auto allowed = [&](int m, CellStorage storage) {
@@ -660,22 +665,24 @@ Engine::Grid Engine::grid_for_cost(int fewest, int most, bool keep_unless_gain) 
     last = candidate;
     occupancy(candidate);
     if (allowed(candidate, CellStorage::arrays)) {
-      const double w = work(candidate, CellStorage::arrays, kArraysWork);
-      if (w < arrays.work) arrays = {candidate, w, work(candidate, CellStorage::arrays, kArraysTime)};
+      const double w = in_arrays(candidate, kArraysWork);
+      if (w < arrays.work) arrays = {candidate, w, in_arrays(candidate, kArraysTime)};
     }
     if (allowed(candidate, CellStorage::lists)) {
-      const double t = work(candidate, CellStorage::lists, kArraysTime);
+      const double t = in_lists(candidate);
       if (t < lists.time) lists = {candidate, t, t};
     }
   }
   if (arrays.cells < 0 && lists.cells < 0) return {cells_, storage_};
-  const bool in_lists = lists.time < arrays.time;
-  const Grid best{in_lists ? lists.cells : arrays.cells, in_lists ? CellStorage::lists : CellStorage::arrays};
+  const bool lists_faster = lists.time < arrays.time;
+  const Grid best{lists_faster ? lists.cells : arrays.cells, lists_faster ? CellStorage::lists : CellStorage::arrays};
   if (!keep_unless_gain) return best;
   occupancy(cells_);
   const bool both_arrays = best.storage == CellStorage::arrays && storage_ == CellStorage::arrays;
-  const double now_cost = both_arrays ? work(cells_, storage_, kArraysWork) : work(cells_, storage_, kArraysTime);
-  const double best_cost = both_arrays ? arrays.work : in_lists ? lists.time : arrays.time;
+  const double now_cost = both_arrays                       ? in_arrays(cells_, kArraysWork)
+                          : storage_ == CellStorage::arrays ? in_arrays(cells_, kArraysTime)
+                                                            : in_lists(cells_);
+  const double best_cost = both_arrays ? arrays.work : lists_faster ? lists.time : arrays.time;
   return best_cost > (1.0 - kAdaptGain) * now_cost ? Grid{cells_, storage_} : best;
 }
 

@@ -206,9 +206,6 @@ class Engine {
   /// engine.cpp), among the storages the settings allow; with keep_unless_gain, the present
   /// grid unless the best is kAdaptGain cheaper.
   Grid grid_for_cost(int fewest, int most, bool keep_unless_gain) const;
-  bool occupied(std::int32_t cell) const {
-    return storage_ == CellStorage::lists ? heads_[cell] >= 0 : cells_store_[cell].size > 0;
-  }
   /// Calls visit(disk id) for the disks of a cell, in their stored order.
   template <typename Visit>
   void for_each_disk_in(std::int32_t cell, Visit&& visit) const;
