@@ -3,7 +3,7 @@
 //   engine_bench [--collisions-per-particle C] [--cell-size S ...] [--storage auto|arrays|lists]
 //                [--only a|b|c|d|e]
 // Each configuration is warmed up before timing: 20 collisions per particle, or 300 for
-// (d), which has clustered by then (its cells have shrunk from ~30 to ~7 sigma).
+// (d), which has clustered by then (its cells have shrunk from about 100 to a few sigma).
 #include <chrono>
 #include <cstring>
 #include <string>
@@ -12,6 +12,7 @@
 #include <fmt/format.h>
 
 #include "zerog/core/case.hpp"
+#include "zerog/core/errors.hpp"
 #include "zerog/particles/engine.hpp"
 
 namespace {
@@ -53,6 +54,14 @@ int main(int argc, char** argv) {
     }
   }
   if (cell_sizes.empty()) cell_sizes.push_back(0.0);
+  try {  // bad options exit 2 before any run
+    for (double cell : cell_sizes)
+      parse_case(kConfigs[0].toml, "engine_bench",
+                 {{"particles.cell_size", fmt::format("{}", cell)}, {"particles.storage", storage}});
+  } catch (const InputError& e) {
+    fmt::print(stderr, "{}\n", e.what());
+    return 2;
+  }
   fmt::print("{:<3} {:>9} {:>7} {:>7} {:>12} {:>12} {:>13} {:>10} {:>9}\n", "cfg", "cell", "cells", "storage",
              "coll/s", "events/s", "events/coll", "cross/coll", "B/disk");
   for (const auto& config : kConfigs) {
