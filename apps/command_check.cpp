@@ -6,17 +6,39 @@
 
 namespace zerog::app {
 
+namespace {
+
+std::string bytes_text(double bytes) {
+  return bytes >= 1e9 ? fmt::format("{:.3g} GB", bytes / 1e9) : fmt::format("{:.3g} MB", bytes / 1e6);
+}
+
+}  // namespace
+
 Action add_check(CLI::App& app) {
-  auto* command = app.add_subcommand("check", "Validate a case file and print the derived quantities");
+  auto* command = app.add_subcommand(
+      "check",
+      "Validate a case file for every command (the rules simulate, basestate, stability, threshold and flow apply)\n"
+      "and print the derived quantities and the estimates (memory, field snapshots) the rules use");
   auto options = std::make_shared<CaseOptions>();
   auto json = std::make_shared<bool>(false);
   add_case_options(*command, *options);
   command->add_flag("--json", *json, "Print JSON (keys N, L_sigma, lambda_sigma, packing_fraction, knudsen, ...)");
   return [=] {
     const Case c = options->load();
+    const auto limits = ResourceLimits::of_this_machine();
+    const auto verdicts = check_case(c, limits);
     const auto& d = c.derived;
     if (*json) {
-      std::cout << derived_json(c).dump(2) << "\n";
+      auto j = derived_json(c);
+      j["snapshots"] = estimated_snapshots(c);
+      j["sample_interval"] = sample_interval(c);
+      j["physical_memory_bytes"] = limits.memory_bytes;
+      for (const auto& v : verdicts) {
+        const std::string commands(commands_of(v.use));
+        j["memory_bytes"][commands] = estimated_memory_bytes(c, v.use);
+        if (v.out_of_scope) j["not_for_this_case"][commands] = v.refusal;
+      }
+      std::cout << j.dump(2) << "\n";
     } else {
       fmt::print("{}: valid\n", c.source);
       fmt::print("  N                {}\n", d.N);
@@ -26,6 +48,16 @@ Action add_check(CLI::App& app) {
       fmt::print("  Knudsen number   {:.6f} (lambda / L)\n", d.knudsen);
       fmt::print("  walls            x: {}, y: {}\n", to_string(c.walls.x), to_string(c.walls.y));
       fmt::print("  alpha, alpha_w   {}, {}\n", c.physics.alpha, c.physics.alpha_w);
+      fmt::print("  snapshots        {:.4g} in the sample phase, every {:.4g} tau (estimate)\n", estimated_snapshots(c),
+                 sample_interval(c));
+      std::string memory;
+      for (const auto& v : verdicts)
+        if (!v.out_of_scope)
+          memory += fmt::format("{}{}: {}", memory.empty() ? "" : "; ", commands_of(v.use),
+                                bytes_text(estimated_memory_bytes(c, v.use)));
+      fmt::print("  memory           {} (estimates; physical memory {})\n", memory, bytes_text(limits.memory_bytes));
+      for (const auto& v : verdicts)
+        if (v.out_of_scope) fmt::print("  not for {}: {}\n", commands_of(v.use), v.refusal);
     }
     return 0;
   };

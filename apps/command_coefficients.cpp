@@ -88,7 +88,7 @@ Action add_coefficients(CLI::App& app) {
                    c.zeta, c.eta, c.kappa, c.mu, c.kappa_minus_mu);
     }
     if (!o->out.empty()) {
-      prepare_output_folder(o->out, o->overwrite);
+      prepare_output_on_rank0({o->out, o->overwrite});
       write_json_atomically(std::filesystem::path(o->out) / "coefficients.json", all);
       write_json_atomically(std::filesystem::path(o->out) / "summary.json",
                             {{"command", "coefficients"}, {"zerog_version", version()},

@@ -58,9 +58,7 @@ Action add_compare(CLI::App& app) {
         throw InputError(fmt::format("{}: neither a sweep folder (sweep.json) nor, without BASE_DIR, comparable", o->run));
 #ifdef ZEROG_WITH_CONTINUUM
       continuum::PetscEnvironment petsc(solver_options());
-      int rank = 0;
-      MPI_Comm_rank(MPI_COMM_WORLD, &rank);
-      if (rank == 0) prepare_output_folder(o->out, o->overwrite);
+      const int rank = prepare_output_on_rank0({o->out, o->overwrite});
       coupling::SweepComparisonSettings settings;
       settings.sweep = o->run;
       if (!o->continuum.empty()) settings.continuum = o->continuum;
@@ -107,7 +105,7 @@ Action add_compare(CLI::App& app) {
       if (std::abs(particles.parameters["physics"].value(key, 0.0) - continuum.parameters["physics"].value(key, 0.0)) >
           1e-9 * (1 + std::abs(particles.parameters["physics"].value(key, 0.0))))
         fmt::print(stderr, "zerog compare: warning: physics.{} differs between the particle run and the base state\n", key);
-    prepare_output_folder(o->out, o->overwrite);
+    prepare_output_on_rank0({o->out, o->overwrite});
     const fs::path out = o->out;
     write_json_atomically(out / "comparison.json", {{"particles", fs::absolute(o->run).string()},
                                                     {"continuum", fs::absolute(o->base).string()}});

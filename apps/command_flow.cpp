@@ -30,6 +30,7 @@ Action add_flow(CLI::App& app) {
                       "branch of steady states, e.g. from a coarse grid to a finer one)");
   return [=] {
     const Case c = options->load();
+    check_case_for(c, CaseUse::steady_flow);  // before PETSc starts and the folder is prepared
     continuum::PetscEnvironment petsc(solver_options());
     const int rank = prepare_output_on_rank0(*output);
     const auto problem = continuum::FlowProblem::from_case(c);

@@ -25,7 +25,7 @@ Action add_onset(CLI::App& app) {
     std::string out = "out/onset", alpha_w = "1,0.98,0.95,0.9,0.85,0.8,0.7,0.6,0.5,0.4,0.3,0.2,0.1,0";
     int replicas = 2;
     double fit_min = 0.7;
-    bool overwrite = false, quiet = false;
+    bool overwrite = false, rerun_changed = false, quiet = false;
   };
   auto flags = std::make_shared<Flags>();
   add_case_options(*command, *options);
@@ -35,7 +35,9 @@ Action add_onset(CLI::App& app) {
   command->add_option("--fit-above", flags->fit_min, "The fits use the points with alpha_w >= this (0 to 1)")
       ->default_val(0.7);
   command->add_option("--out", flags->out, "Output folder")->default_val("out/onset");
-  command->add_flag("--overwrite", flags->overwrite, "Rerun every point afresh");
+  command->add_flag("--overwrite", flags->overwrite, "Rerun every point afresh (the folder's earlier outputs are removed)");
+  command->add_flag("--rerun-changed", flags->rerun_changed,
+                    "Rerun the points whose folder holds results of another case (without it they are refused)");
   command->add_flag("--quiet", flags->quiet, "No progress lines");
   return [=] {
     coupling::OnsetPlan plan;
@@ -63,11 +65,13 @@ Action add_onset(CLI::App& app) {
       throw InputError(fmt::format("--fit-above {}: accepted 0 to 1", flags->fit_min));
     plan.replicas = flags->replicas;
     plan.fit_min = flags->fit_min;
-    for (double aw : plan.alpha_w) coupling::onset_point_case(plan, aw);  // every point's case is valid
+    for (double aw : plan.alpha_w)  // every point's case is one the particles can run
+      check_case_for(coupling::onset_point_case(plan, aw), CaseUse::particles);
     const MpiWorld world;
-    std::error_code ec;
-    std::filesystem::create_directories(flags->out, ec);
-    if (ec) throw InputError(fmt::format("--out {}: cannot create ({})", flags->out, ec.message()));
+    prepare_output_on_rank0({flags->out, flags->overwrite});
+    world.run_everywhere([&] {
+      if (world.rank == 0) coupling::reconcile_onset_points(plan, flags->out, flags->rerun_changed);
+    });
     world.run_everywhere(
         [&] { coupling::run_onset_points(plan, flags->out, flags->overwrite, world.rank, world.ranks, !flags->quiet); });
     world.run_everywhere([&] {

@@ -30,9 +30,11 @@ Action add_simulate(CLI::App& app) {
   command->add_flag("--quiet", flags->quiet, "No progress lines");
   return [=] {
     const Case c = options->load();
+    check_case_for(c, CaseUse::particles);  // what zerog check applies too (core/src/case.cpp)
     if (flags->replicas < 1 || flags->replicas > 1000)
       throw InputError(fmt::format("--replicas {}: accepted 1 to 1000", flags->replicas));
     if (flags->replicas == 1) {
+      prepare_output_on_rank0({flags->out, flags->overwrite});
       const auto summary = particles::run_simulation(c, {flags->out, flags->overwrite, !flags->quiet});
       fmt::print("N = {}, L = {:.6g} sigma: {} collisions, t = {:.6g} tau, {:.4g} collisions/s, T_final = {:.6g}\n",
                  summary["N"].get<long>(), summary["L_sigma"].get<double>(), summary["collisions"].get<long>(),
@@ -42,6 +44,7 @@ Action add_simulate(CLI::App& app) {
       return 0;
     }
     const MpiWorld world;
+    prepare_output_on_rank0({flags->out, flags->overwrite});
     const particles::RunOptions run{flags->out, flags->overwrite, !flags->quiet};
     world.run_everywhere([&] { particles::run_replicas(c, flags->replicas, run, world.rank, world.ranks); });
     world.run_everywhere([&] {

@@ -16,17 +16,23 @@ Action add_sweep(CLI::App& app) {
       "killed sweep; finished points are never rerun). Writes DIR/points/*/, DIR/sweep.json and DIR/sweep.h5");
   struct Options {
     std::string file, out = "out/sweep";
-    bool quiet = false;
+    bool quiet = false, rerun_changed = false;
   };
   auto o = std::make_shared<Options>();
   command->add_option("sweep", o->file, "Sweep file (TOML); see coupling/include/zerog/coupling/sweep.hpp")->required();
   command->add_option("--out", o->out, "Output folder")->default_val("out/sweep");
+  command->add_flag("--rerun-changed", o->rerun_changed,
+                    "Rerun the points whose folder holds results of another case (without it they are refused)");
   command->add_flag("--quiet", o->quiet, "No progress lines");
   return [=] {
     const auto plan = coupling::load_sweep(o->file);
+    for (const auto& p : plan.points)  // every point's case is one the particles can run
+      check_case_for(coupling::point_case(plan, p), CaseUse::particles);
     const MpiWorld world;
-    std::error_code ec;
-    std::filesystem::create_directories(std::filesystem::path(o->out) / "points", ec);
+    prepare_output_on_rank0({o->out, false});
+    world.run_everywhere([&] {
+      if (world.rank == 0) coupling::reconcile_sweep_points(plan, o->out, o->rerun_changed);
+    });
     world.run_everywhere([&] { coupling::run_sweep_points(plan, o->out, world.rank, world.ranks, !o->quiet); });
     if (world.rank == 0) {
       const auto aggregate = coupling::aggregate_sweep(plan, o->out);

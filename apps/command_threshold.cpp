@@ -11,6 +11,7 @@
 #include "zerog/continuum/threshold.hpp"
 #include "zerog/core/errors.hpp"
 #include "zerog/core/output.hpp"
+#include "zerog/core/run_identity.hpp"
 #include "zerog/core/version.hpp"
 
 namespace zerog::app {
@@ -66,15 +67,22 @@ Action add_threshold(CLI::App& app) {
         std::adjacent_find(flags->sizes.begin(), flags->sizes.end()) != flags->sizes.end())
       throw InputError(fmt::format("--sizes {}: accepted strictly increasing box sizes", fmt::join(flags->sizes, ",")));
 
-    // Finished entries of an interrupted run with the same case are reused.
+    // Finished entries of an interrupted run with the same case and the same search are reused.
     const auto partial_path = out / "thresholds.partial.json";
-    nlohmann::json partial{{"parameters", c.parameters}, {"critical_size", flags->critical_size},
-                           {"grid", c.continuum.grid}, {"entries", nlohmann::json::object()}};
+    const nlohmann::json search{{"critical_size", flags->critical_size}, {"steps", flags->steps},
+                                {"tolerance", flags->tolerance}, {"nev", flags->nev}, {"sizes", flags->sizes}};
+    nlohmann::json partial{{"parameters", c.parameters}, {"search", search}, {"grid", c.continuum.grid},
+                           {"entries", nlohmann::json::object()}};
     if (std::filesystem::exists(partial_path)) {
       const auto previous = read_json(partial_path);
-      if (previous.value("parameters", nlohmann::json()) == c.parameters &&
-          previous.value("critical_size", false) == flags->critical_size)
+      auto differences = parameter_differences(previous.value("parameters", nlohmann::json()), c.parameters);
+      for (const auto& d : parameter_differences(previous.value("search", nlohmann::json()), search))
+        differences.push_back("--" + d);
+      if (differences.empty())
         partial["entries"] = previous["entries"];
+      else if (rank == 0)
+        fmt::print(stderr, "zerog threshold: {} was made for another case or search ({}{}): its entries are not reused\n",
+                   partial_path.string(), differences.front(), differences.size() > 1 ? ", ..." : "");
     }
     const auto start = std::chrono::steady_clock::now();
     nlohmann::json entries = nlohmann::json::array();

@@ -60,7 +60,10 @@ struct MpiWorld {
   void run_everywhere(const std::function<void()>& work) const;
 };
 
-/// This process's MPI rank; rank 0 also prepares the folder (refusing a finished run).
+/// Prepares the --out folder before any work and returns this process's MPI rank (0 without
+/// MPI). Rank 0 refuses a finished run without --overwrite, claims the folder (one zerog run
+/// per folder), checks that it can write there and, with --overwrite, clears the outputs of
+/// the run it replaces; every rank learns the outcome, so a refusal is exit 2 on all of them.
 int prepare_output_on_rank0(const OutputOptions& options);
 
 }  // namespace zerog::app

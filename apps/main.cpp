@@ -1,4 +1,5 @@
 #include <cstdio>
+#include <exception>
 #include <iostream>
 #include <string>
 
@@ -66,9 +67,29 @@ void MpiWorld::run_everywhere(const std::function<void()>& work) const {
 }
 
 int prepare_output_on_rank0(const OutputOptions& options) {
-  int rank = 0;
-  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
-  if (rank == 0) prepare_output_folder(options.out, options.overwrite);
+  int initialised = 0, rank = 0;
+  MPI_Initialized(&initialised);
+  if (initialised) MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+  std::exception_ptr refusal;
+  int outcome = 0;  // 0 ready, 1 a runtime failure, 2 refused
+  if (rank == 0) {
+    try {
+      prepare_output_folder(options.out, options.overwrite);
+      claim_output_folder(options.out);
+      require_writable_folder(options.out);
+      if (options.overwrite) clear_previous_outputs(options.out);
+    } catch (const InputError&) {
+      refusal = std::current_exception(), outcome = 2;
+    } catch (const std::exception&) {
+      refusal = std::current_exception(), outcome = 1;
+    }
+  }
+  // Every rank learns the outcome before any work: none waits in a collective for rank 0.
+  if (initialised) MPI_Bcast(&outcome, 1, MPI_INT, 0, MPI_COMM_WORLD);
+  if (refusal) std::rethrow_exception(refusal);
+  const std::string why = fmt::format("--out {}: rank 0 could not prepare the folder (its message is above)", options.out);
+  if (outcome == 2) throw InputError(why);
+  if (outcome == 1) throw RuntimeFailure(why);
   return rank;
 }
 

@@ -5,6 +5,7 @@ add_library(zerog_core
   src/field_file.cpp
   src/flow_diagnostics.cpp
   src/output.cpp
+  src/run_identity.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/version.cpp)
 target_include_directories(zerog_core PUBLIC include)
 target_link_libraries(zerog_core

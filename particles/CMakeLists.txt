@@ -1,5 +1,5 @@
 # The event-driven particle engine; builds and tests without PETSc.
-add_library(zerog_particles src/engine.cpp src/fields.cpp src/run.cpp)
+add_library(zerog_particles src/engine.cpp src/fields.cpp src/run.cpp src/checkpoint.cpp)
 target_include_directories(zerog_particles PUBLIC include)
 target_link_libraries(zerog_particles PUBLIC zerog_core PRIVATE fmt::fmt)
 # The pair-prediction kernel vectorises only without errno from sqrt and FP-trap semantics

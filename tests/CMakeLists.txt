@@ -15,17 +15,42 @@ endfunction()
 zerog_gtest(test_core unit SOURCES test_case.cpp test_coefficients.cpp test_field_file.cpp
             LIBS zerog_core zerog_hdf5 GTest::gtest_main)
 zerog_gtest(test_sweep unit SOURCES test_sweep.cpp test_onset.cpp LIBS zerog_coupling GTest::gtest_main)
+target_compile_definitions(test_sweep PRIVATE CASES_DIR="${PROJECT_SOURCE_DIR}/cases")
 
 # The zerog program end to end: exit codes and messages for good and bad input.
 zerog_gtest(test_cli integration SOURCES test_cli.cpp LIBS GTest::gtest_main nlohmann_json::nlohmann_json)
 target_compile_definitions(test_cli PRIVATE ZEROG_EXE="$<TARGET_FILE:zerog>" CASES_DIR="${PROJECT_SOURCE_DIR}/cases")
 add_dependencies(test_cli zerog)
 
+# The rules of each command beyond the loader's, its limits and messages
+# (in-process, and through the program), and a fuzzer of the case loader (the long variant
+# under the label long).
+zerog_gtest(test_case_rules unit SOURCES test_case_rules.cpp LIBS zerog_particles zerog_hdf5 GTest::gtest_main)
+target_compile_definitions(test_case_rules PRIVATE CASES_DIR="${PROJECT_SOURCE_DIR}/cases")
+add_executable(test_case_fuzz test_case_fuzz.cpp)
+target_link_libraries(test_case_fuzz PRIVATE zerog_core GTest::gtest_main)
+target_compile_definitions(test_case_fuzz PRIVATE CASES_DIR="${PROJECT_SOURCE_DIR}/cases")
+add_test(NAME case_fuzz COMMAND test_case_fuzz --gtest_filter=CaseFuzz.MutatedShippedCases)
+set_tests_properties(case_fuzz PROPERTIES LABELS unit)
+add_test(NAME case_fuzz_long COMMAND test_case_fuzz --gtest_also_run_disabled_tests
+         --gtest_filter=CaseFuzz.DISABLED_ManyMutatedShippedCases)
+set_tests_properties(case_fuzz_long PROPERTIES LABELS long)
+zerog_gtest(test_cli_case integration SOURCES test_cli_case.cpp LIBS GTest::gtest_main nlohmann_json::nlohmann_json)
+target_compile_definitions(test_cli_case PRIVATE ZEROG_EXE="$<TARGET_FILE:zerog>" CASES_DIR="${PROJECT_SOURCE_DIR}/cases")
+add_dependencies(test_cli_case zerog)
+
 # The particle engine: invariants, bookkeeping, checkpoints; against published and analytic
 # references; the fields and convection diagnostics.
 zerog_gtest(test_particles integration SOURCES test_particles.cpp LIBS zerog_particles GTest::gtest_main)
 zerog_gtest(test_particles_physics integration SOURCES test_particles_physics.cpp LIBS zerog_particles GTest::gtest_main)
 zerog_gtest(test_fields integration SOURCES test_fields.cpp LIBS zerog_particles GTest::gtest_main)
+
+# Checkpoints and sampler states: damaged ones never crash, hang or change a run, and a
+# fuzzer of real ones (each try in a child process; ZEROG_FUZZ_TRIES tries). The long
+# variant runs 20000 tries under the label long.
+zerog_gtest(test_checkpoint integration SOURCES test_checkpoint.cpp LIBS zerog_particles GTest::gtest_main)
+add_test(NAME checkpoint_fuzz_long COMMAND test_checkpoint --gtest_filter=CheckpointFuzz.*)
+set_tests_properties(checkpoint_fuzz_long PROPERTIES LABELS long ENVIRONMENT ZEROG_FUZZ_TRIES=20000)
 
 # Long validations, opt-in.
 zerog_gtest(test_validation validation SOURCES test_validation.cpp LIBS zerog_particles GTest::gtest_main)

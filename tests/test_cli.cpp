@@ -12,24 +12,12 @@
 #include <spawn.h>
 #include <sys/wait.h>
 #include <thread>
+#include <unistd.h>
+
+#include "cli_run.hpp"
 
 namespace {
 namespace fs = std::filesystem;
-
-struct Result {
-  int status = -1;
-  std::string output;  // stdout and stderr
-};
-
-Result run(const std::string& arguments) {
-  Result r;
-  FILE* pipe = popen((std::string(ZEROG_EXE) + " " + arguments + " 2>&1").c_str(), "r");
-  std::array<char, 4096> buffer{};
-  while (std::size_t n = std::fread(buffer.data(), 1, buffer.size(), pipe)) r.output.append(buffer.data(), n);
-  const int status = pclose(pipe);
-  r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
 
 fs::path write_case(const std::string& name, const std::string& text) {
   const fs::path folder = fs::temp_directory_path() / "zerog_cli_cases";
@@ -375,6 +363,19 @@ TEST(Threshold, KilledSearchResumesWithoutRedoingFinishedEntries) {
   ASSERT_FALSE(fs::exists(killed / "summary.json")) << "the search finished before the kill: make it longer";
   const auto before = read_json_file(partial)["entries"];
 
+  // Entries of another search (here --steps) are not reused for this one.
+  const fs::path other = fs::temp_directory_path() / "zerog_cli_threshold_other";
+  fs::remove_all(other);
+  fs::create_directories(other);
+  fs::copy_file(partial, other / "thresholds.partial.json");
+  const auto changed = run("threshold " + file + " --alpha 0.8,0.9,1 --steps 5 --set continuum.grid=[24,24] --out " +
+                           other.string());
+  ASSERT_EQ(changed.status, 0) << changed.output;
+  EXPECT_NE(changed.output.find("--steps = 4 here, 5 requested): its entries are not reused"), std::string::npos)
+      << changed.output;
+  for (const auto& e : read_summary(other)["thresholds"])
+    for (const auto& [key, entry] : before.items()) EXPECT_NE(e["wall_seconds"], entry["wall_seconds"]) << key;
+
   ASSERT_EQ(run("threshold " + file + options + " --out " + out).status, 0);
   const auto a = read_summary(whole)["thresholds"], b = read_summary(killed)["thresholds"];
   ASSERT_EQ(a.size(), 3u);
@@ -565,6 +566,17 @@ TEST(Compare, QuickSweepAgainstNavierStokesEndToEnd) {
   }();
   EXPECT_NE(report.find("## Onset thresholds"), std::string::npos);
   for (const char* png : {"fields_vs_knudsen.png", "map_L1.877.png"}) EXPECT_TRUE(fs::exists(out / "plots" / png)) << png;
+
+  // Continuum thresholds of another case (kinetic walls, the sweep's are fixed) are not taken for the sweep's.
+  const fs::path kinetic = fs::temp_directory_path() / "zerog_cli_chain_kinetic";
+  fs::remove_all(kinetic);
+  ASSERT_EQ(run("threshold " + std::string(CASES_DIR) + "/small-alpha0.9-alphaw0.7.toml --steps 2 --set continuum.grid=[16,16] "
+                "--set continuum.walls=kinetic --out " + kinetic.string()).status, 0);
+  const auto refused = run("compare " + sweep.string() + " --continuum-grid 16 --continuum " + kinetic.string() +
+                           " --overwrite --out " + out.string());
+  EXPECT_EQ(refused.status, 2) << refused.output;
+  EXPECT_NE(refused.output.find("its thresholds are of another case (continuum.walls = \"kinetic\" here, \"fixed\" requested)"),
+            std::string::npos) << refused.output;
 }
 
 TEST(Sweep, FailedPointIsRecordedReportedAndNotRerun) {
@@ -613,8 +625,20 @@ TEST(Sweep, KilledSweepResumesToTheSameAggregate) {
   ASSERT_TRUE(WIFEXITED(status));
   ASSERT_EQ(WEXITSTATUS(status), 1) << "the sweep finished before the signal: make it longer";
   ASSERT_FALSE(fs::exists(killed / "sweep.json"));
+  // The interrupted point's checkpoint damaged: that point starts again, with a message.
+  int damaged = 0;
+  for (const auto& point : fs::directory_iterator(killed / "points"))
+    if (fs::exists(point.path() / "checkpoint.bin")) {
+      std::fstream file(point.path() / "checkpoint.bin", std::ios::in | std::ios::out | std::ios::binary);
+      file.seekp(static_cast<std::streamoff>(fs::file_size(point.path() / "checkpoint.bin") / 2));
+      file.put('\x5a');
+      ++damaged;
+    }
+  ASSERT_EQ(damaged, 1);
   const auto r = run("sweep " + sweep + " --quiet --out " + out);
   ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("truncated or damaged"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("the point starts again"), std::string::npos) << r.output;
   EXPECT_EQ(without_timing(read_json_file(killed / "sweep.json")), without_timing(read_json_file(whole / "sweep.json")));
 }
 
@@ -652,6 +676,19 @@ TEST(Onset, AmplitudeCurveEndToEndResumesAndPlots) {
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_EQ(fs::last_write_time(out / "alphaw0.7" / "replica-1" / "summary.json"), kept);
   EXPECT_EQ(read_json_file(out / "onset.json")["fits"], first["fits"]);
+  // A replica's sampler state damaged (and its point to be combined again): that replica
+  // runs again, with a message, to the same result.
+  {
+    std::fstream file(out / "alphaw0.7" / "replica-1" / "sampler.bin", std::ios::in | std::ios::out | std::ios::binary);
+    file.seekp(100);
+    file.put('\x5a');
+  }
+  fs::remove(out / "alphaw0.7" / "summary.json");
+  r = run(command);
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("that replica starts again"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(out / "alphaw0.7" / "failed.json"));
+  EXPECT_EQ(read_json_file(out / "onset.json")["fits"], first["fits"]);
   ASSERT_EQ(run("plot " + out.string()).status, 0);
   EXPECT_TRUE(fs::exists(out / "plots" / "amplitude_curve.png"));
 }
@@ -674,3 +711,81 @@ TEST(Onset, BadInputExitsTwo) {
   EXPECT_NE(r.output.find("--replicas 0: accepted 1 to 1000"), std::string::npos) << r.output;
 }
 
+
+TEST(Onset, PointsOfAnotherCaseAreRefusedOrRerunNeverReused) {
+  const fs::path out = fs::temp_directory_path() / "zerog_cli_onset_stale";
+  fs::remove_all(out);
+  const std::string command = "onset " + std::string(CASES_DIR) +
+                              "/small-alpha0.9-alphaw0.7.toml --alpha-w 1,0.7,0.4 --replicas 1 --fit-above 0.3 "
+                              "--set particles.warmup=300 --set particles.sample=3000 --quiet --out " + out.string();
+  ASSERT_EQ(run(command).status, 0);
+  const auto first = read_json_file(out / "onset.json");
+  // Another alpha, then another sample length: refused, naming the points and what differs;
+  // the finished onset.json is left as it was.
+  for (const auto& [change, expected] : std::vector<std::pair<std::string, std::string>>{
+           {" --set physics.alpha=1", "physics.alpha = 0.9 here, 1.0 requested"},
+           {" --set particles.sample=3001", "particles.sample.value = 3000.0 here, 3001.0 requested"}}) {
+    const auto r = run(command + change);
+    EXPECT_EQ(r.status, 2) << r.output;
+    EXPECT_NE(r.output.find("3 of its points were made for another case"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find(expected), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("--rerun-changed"), std::string::npos) << r.output;
+    EXPECT_EQ(read_json_file(out / "onset.json"), first);
+  }
+  const auto r = run(command + " --set physics.alpha=1 --rerun-changed");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("was made for another case (physics.alpha"), std::string::npos) << r.output;
+  const auto rerun = read_json_file(out / "onset.json");
+  EXPECT_EQ(rerun["alpha"], 1.0);
+  for (const auto& p : rerun["points"])
+    EXPECT_EQ(read_json_file(fs::path(p["folder"].get<std::string>()) / "replica-0" / "summary.json")["parameters"]["physics"]["alpha"], 1.0);
+  EXPECT_NE(rerun["points"][1]["amplitudes"], first["points"][1]["amplitudes"]);
+}
+
+TEST(OutputFolder, OneRunPerFolderOverwriteClearsAndUnwritableIsFoundFirst) {
+  const auto file = write_case("guarded.toml", kSmallRun);
+  const fs::path out = fs::temp_directory_path() / "zerog_cli_guarded";
+  fs::remove_all(out);
+  const std::string exe = ZEROG_EXE, folder = out.string(), path = file.string();
+  std::vector<char*> argv{const_cast<char*>(exe.c_str()), const_cast<char*>("simulate"), const_cast<char*>("--quiet"),
+                          const_cast<char*>(path.c_str()), const_cast<char*>("--set"),
+                          const_cast<char*>("particles.sample=1e6"), const_cast<char*>("--out"),
+                          const_cast<char*>(folder.c_str()), nullptr};
+  pid_t child = 0;
+  ASSERT_EQ(posix_spawn(&child, exe.c_str(), nullptr, nullptr, argv.data(), environ), 0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(700));
+  const auto second = run("simulate --quiet " + path + " --out " + folder);
+  EXPECT_EQ(second.status, 2) << second.output;
+  EXPECT_NE(second.output.find("in use by another zerog run (pid " + std::to_string(child)), std::string::npos)
+      << second.output;
+  kill(child, SIGTERM);
+  int status = 0;
+  waitpid(child, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 1);  // interrupted: its checkpoint is there to resume
+
+  // A run with fields, then --overwrite with one too short for fields: nothing of the first is left.
+  fs::remove_all(out);
+  ASSERT_EQ(run("simulate --quiet " + path + " --set particles.sample=500 --out " + folder).status, 0);
+  ASSERT_TRUE(fs::exists(out / "fields.h5"));
+  ASSERT_EQ(run("plot " + folder).status, 0);
+  std::ofstream(out / "notes.txt") << "the user's own file\n";
+  const auto r = run("simulate --quiet " + path + " --set particles.sample=2 --overwrite --out " + folder);
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_FALSE(fs::exists(out / "fields.h5"));
+  EXPECT_FALSE(fs::exists(out / "plots"));
+  EXPECT_TRUE(fs::exists(out / "notes.txt"));
+
+  // A folder that cannot be written is refused before the run, not after it.
+  fs::path readonly = fs::temp_directory_path() / "zerog_cli_readonly";
+  fs::remove_all(readonly);
+  fs::create_directories(readonly);
+  fs::permissions(readonly, fs::perms::owner_read | fs::perms::owner_exec);
+  if (::geteuid() == 0) {  // root writes anywhere but in sysfs
+    if (!fs::is_directory("/sys/kernel")) GTEST_SKIP() << "root without /sys/kernel: no folder it cannot write";
+    readonly = "/sys/kernel";
+  }
+  const auto refused = run("simulate --quiet " + path + " --set particles.sample=1e6 --out " + readonly.string());
+  EXPECT_EQ(refused.status, 2) << refused.output;
+  EXPECT_NE(refused.output.find("--out " + readonly.string() + ": cannot"), std::string::npos) << refused.output;
+}

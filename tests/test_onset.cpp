@@ -1,10 +1,12 @@
 // The amplitude-curve fits: the chi^2 tail against tabulated values, and each form told
 // from the other on synthetic curves made with it.
 #include <cmath>
+#include <filesystem>
 #include <random>
 
 #include <gtest/gtest.h>
 
+#include "zerog/core/errors.hpp"
 #include "zerog/coupling/onset.hpp"
 
 namespace {
@@ -70,6 +72,22 @@ TEST(FormFit, ALinearOnsetAtAThresholdIsFoundWithItsThreshold) {
     EXPECT_LE(g.shape_low, 0.92 + 1e-3);
     EXPECT_GE(g.shape_high, 0.92 - 1e-3);
   }
+}
+
+TEST(OnsetFolders, AlphaWThatWouldShareAFolderAreRefused) {
+  // Folder names keep 6 significant digits: 0.7 and 0.7000001 once shared one point.
+  const std::filesystem::path out = std::filesystem::temp_directory_path() / "zerog_onset_folders";
+  std::filesystem::remove_all(out);
+  OnsetPlan plan;
+  plan.case_file = std::string(CASES_DIR) + "/small-alpha0.9-alphaw0.7.toml";
+  plan.alpha_w = {1, 0.7, 0.7000001};
+  try {
+    reconcile_onset_points(plan, out, false);
+    ADD_FAILURE() << "two points in one folder";
+  } catch (const zerog::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("0.7 and 0.7000001 would share the folder"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(std::filesystem::exists(onset_point_folder(out, 0.7) / "point.json"));
 }
 
 }  // namespace

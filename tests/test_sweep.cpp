@@ -81,6 +81,55 @@ TEST(SweepFile, RunLengthsInTimeForTheSweepAndPerRegion) {
   }
 }
 
+TEST(SweepFile, ValuesThatWouldShareAPointFolderAreRefused) {
+  const fs::path dir = fs::temp_directory_path() / "zerog_sweep_names";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::ofstream(dir / "base.toml") << "[physics]\nL_over_lambda = 1.875\nalpha = 0.9\n";
+  std::ofstream(dir / "sweep.toml") << "case = \"base.toml\"\nalpha = [0.9]\nalpha_w = [0.7, 0.7000001]\n";
+  const auto plan = coupling::load_sweep(dir / "sweep.toml");
+  try {
+    coupling::reconcile_sweep_points(plan, dir / "out", false);
+    ADD_FAILURE() << "two points in one folder";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("two points share the folder"), std::string::npos) << e.what();
+  }
+}
+
+TEST(SweepReuse, APointOfAnotherCaseIsRefusedOrRerun) {
+  const fs::path dir = fs::temp_directory_path() / "zerog_sweep_stale";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::ofstream(dir / "base.toml") << "[physics]\nL_over_lambda = 1.875\nalpha = 0.9\n";
+  std::ofstream(dir / "sweep.toml") << "case = \"base.toml\"\nalpha = [0.9]\nalpha_w = [0.5]\n"
+                                       "[set]\n\"physics.packing_fraction\" = 0.001\n";
+  std::ofstream(dir / "changed.toml") << "case = \"base.toml\"\nalpha = [0.9]\nalpha_w = [0.5]\n"
+                                         "[set]\n\"physics.packing_fraction\" = 0.01\n";
+  const auto plan = coupling::load_sweep(dir / "sweep.toml"), changed = coupling::load_sweep(dir / "changed.toml");
+  const fs::path out = dir / "out";
+  coupling::reconcile_sweep_points(plan, out, false);
+  // A finished point of the first sweep (its summary with its resolved case).
+  const auto& point = plan.points[1];
+  write_json_atomically(out / "points" / point.name / "summary.json",
+                        {{"collisions", 1}, {"parameters", coupling::point_case(plan, point).parameters}});
+  coupling::reconcile_sweep_points(plan, out, false);  // the same case: kept
+  EXPECT_TRUE(fs::exists(out / "points" / point.name / "summary.json"));
+  try {
+    coupling::reconcile_sweep_points(changed, out, false);
+    ADD_FAILURE() << "a point of another case was accepted";
+  } catch (const InputError& e) {
+    const std::string message = e.what();
+    EXPECT_NE(message.find(point.name), std::string::npos) << message;
+    EXPECT_NE(message.find("physics.N = 220 here, 22 requested"), std::string::npos) << message;
+    EXPECT_NE(message.find("--rerun-changed"), std::string::npos) << message;
+  }
+  EXPECT_TRUE(fs::exists(out / "points" / point.name / "summary.json"));  // refused: nothing removed
+  coupling::reconcile_sweep_points(changed, out, true);
+  EXPECT_FALSE(fs::exists(out / "points" / point.name / "summary.json"));
+  EXPECT_EQ(read_json(out / "points" / point.name / "point.json")["parameters"],
+            coupling::point_case(changed, point).parameters);
+}
+
 TEST(SweepAmplitudes, FitsPerAlphaAndThePointsThatAreNotSteady) {
   // Synthetic summaries: at alpha = 0.9 the four-cell amplitude grows as 0.02 (1 - alpha_w^2),
   // at alpha = 0.8 it is a bifurcation at alpha_w = 0.85; one point drifts.

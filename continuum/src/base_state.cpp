@@ -246,14 +246,7 @@ int column_residual(N_Vector u, N_Vector f, void* user) {
 }  // namespace
 
 BaseStateProblem BaseStateProblem::from_case(const Case& c) {
-  if (c.continuum.walls != ContinuumWalls::fixed)
-    throw InputError(fmt::format("{}: continuum.walls = \"{}\": the hydrostatic base state (u = 0) has fixed walls; "
-                                 "with kinetic walls the slip and creep drive a flow: use zerog flow", c.source,
-                                 to_string(c.continuum.walls)));
-  if (c.physics.gravity != 0.0)
-    throw InputError(fmt::format("{}: physics.gravity = {}: the hydrostatic base state is computed without gravity "
-                                 "(with gravity and dissipative sidewalls none exists): use zerog flow", c.source,
-                                 c.physics.gravity));
+  check_case_for(c, CaseUse::base_state);  // the rules zerog check applies too (core/src/case.cpp)
   const auto k = transport_coefficients(c.physics.alpha);
   if (k.kappa_minus_mu <= 0.0)
     throw RuntimeFailure(fmt::format("no hydrostatic base state at alpha = {}: {}", c.physics.alpha, k.singularity()));
@@ -264,10 +257,6 @@ BaseStateProblem BaseStateProblem::from_case(const Case& c) {
   p.source = k.zeta / (4.0 * k.kappa_minus_mu);
   const double aw = c.physics.alpha_w;
   p.wall_loss = (1.0 - aw * aw) / (4.0 * std::sqrt(2.0 * std::numbers::pi) * k.kappa_minus_mu);
-  if (c.walls.x != WallKind::thermal && c.walls.y != WallKind::thermal)
-    throw InputError(fmt::format("{}: walls.x = \"{}\", walls.y = \"{}\": a hydrostatic base state needs a "
-                                 "pair of thermal walls (the only energy source)", c.source,
-                                 to_string(c.walls.x), to_string(c.walls.y)));
   return p;
 }
 

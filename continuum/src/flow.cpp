@@ -178,11 +178,7 @@ void continue_to_one(SteadySolver& solver, std::vector<double>& q, FlowSolution&
 
 FlowSolution solve_flow(const FlowProblem& p, const Case& c, const FlowGrid& g, const std::vector<double>* start) {
   check_flow_grid(p, g);
-  if (!p.driven() && p.forcing.empty())  // a manufactured solution's forcing is a source too
-    throw InputError(
-        fmt::format("{}: walls.x = \"{}\", walls.y = \"{}\": a steady flow needs a pair of thermal walls "
-                    "(the only energy source)",
-                    c.source, to_string(p.walls[0]), to_string(p.walls[1])));
+  if (p.forcing.empty()) check_flow_energy_source(c.source, p.walls);  // a manufactured solution's forcing is a source too
   const auto begin = std::chrono::steady_clock::now();
   FlowSolution solution;
   // The last continuation of either path, from no gravity to the case's.

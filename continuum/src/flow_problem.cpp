@@ -19,14 +19,7 @@ void check(PetscErrorCode code, const char* what) { check_petsc(code, what); }
 }  // namespace
 
 void check_flow_grid(const FlowProblem& p, const FlowGrid& g) {
-  // R13's wall conditions read the cells at depths 1 to 3, which must not reach the far wall.
-  auto least_along = [&](WallKind walls) {
-    return p.model == FlowModel::r13 && walls != WallKind::periodic ? 6 : kMinContinuumCells;
-  };
-  const int least = std::max(least_along(p.walls[0]), least_along(p.walls[1]));
-  if (g.nx < least_along(p.walls[0]) || g.ny < least_along(p.walls[1]))
-    throw InputError(fmt::format("continuum.grid = [{}, {}]: the discretisation needs at least {} cells a side{}", g.nx,
-                                 g.ny, least, p.model == FlowModel::r13 ? " with continuum.model = \"r13\"" : ""));
+  check_continuum_grid(p.model == FlowModel::r13, p.walls, g.nx, g.ny);
 }
 
 FlowGrid FlowProblem::grid(const std::array<int, 2>& cells) const {
@@ -34,6 +27,7 @@ FlowGrid FlowProblem::grid(const std::array<int, 2>& cells) const {
 }
 
 FlowProblem FlowProblem::from_case(const Case& c) {
+  check_case_for(c, CaseUse::flow_problem);  // the rules zerog check applies too (core/src/case.cpp)
   FlowProblem p;
   p.Lx = p.Ly = c.derived.L_over_lambda;
   p.walls = {c.walls.x, c.walls.y};
@@ -49,28 +43,9 @@ FlowProblem FlowProblem::from_case(const Case& c) {
                                           : FlowModel::navier_stokes;
   // The regularisation smooths the moments itself: the grid-scale damping is Grad13's alone.
   if (p.model == FlowModel::r13) p.moment_damping = 0;
-  const bool walls = c.walls.x != WallKind::periodic || c.walls.y != WallKind::periodic;
-  if (p.thirteen_moments() && walls && p.wall_model != ContinuumWalls::kinetic)
-    throw InputError(fmt::format("{}: continuum.model = \"{}\" with continuum.walls = \"fixed\": the 13-moment "
-                                 "model takes its wall conditions from the kinetic theory; accepted: "
-                                 "continuum.walls = \"kinetic\"", c.source, c.continuum.model));
   // g in sigma / tau^2 = g T0 / (m sigma) = g lambda_sigma T0 / (m lambda).
   p.gravity = c.physics.gravity * c.derived.lambda_sigma;
-  if (!p.driven()) {
-    for (WallKind w : p.walls)
-      if (w == WallKind::inelastic && c.physics.alpha_w < 1.0)
-        throw InputError(
-            fmt::format("{}: physics.alpha_w = {} with walls.x = \"{}\", walls.y = \"{}\": without thermal "
-                        "walls the box has no steady or homogeneous state to perturb; accepted: a pair "
-                        "of thermal walls, or walls that lose no energy",
-                        c.source, c.physics.alpha_w, to_string(c.walls.x), to_string(c.walls.y)));
-    if (c.physics.gravity != 0.0)
-      throw InputError(
-          fmt::format("{}: physics.gravity = {} without thermal walls: the continuum solvers need a "
-                      "pair of thermal walls with gravity",
-                      c.source, c.physics.gravity));
-    p.cooling_frame = p.k.zeta;
-  }
+  if (!p.driven()) p.cooling_frame = p.k.zeta;
   return p;
 }
 

@@ -3,11 +3,13 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <numbers>
 #include <sstream>
 
 #include <fmt/format.h>
 #include <toml++/toml.h>
+#include <unistd.h>
 
 #include "zerog/core/errors.hpp"
 
@@ -88,10 +90,14 @@ class SectionReader {
 
   bool has(std::string_view key) const { return table_ && table_->contains(key); }
 
-  [[noreturn]] void fail(std::string_view key, const std::string& what) const {
+  /// The value of a key as written (for messages); "(missing)" if absent.
+  std::string text(std::string_view key) const {
     const toml::node* node = table_ ? table_->get(key) : nullptr;
-    const std::string value = node ? node_text(*node) : "(missing)";
-    throw InputError(fmt::format("{}: {}.{} = {}: {}", source_, name_, key, value, what));
+    return node ? node_text(*node) : "(missing)";
+  }
+
+  [[noreturn]] void fail(std::string_view key, const std::string& what) const {
+    throw InputError(fmt::format("{}: {}.{} = {}: {}", source_, name_, key, text(key), what));
   }
 
   std::optional<double> number(std::string_view key) const {
@@ -159,11 +165,11 @@ class SectionReader {
                                  name_, collisions_key, name_, time_key));
     if (has(time_key))
       return {RunLength::Unit::time,
-              number_in(time_key, 0, 0, false, 1e300, false, "a time in tau >= 0")};
+              number_in(time_key, 0, 0, false, 1e300, false, "a time in tau >= 0 and <= 1e300")};
     if (has(collisions_key))
       return {RunLength::Unit::collisions_per_particle,
               number_in(collisions_key, 0, 0, false, 1e300, false,
-                        "collisions per particle >= 0")};
+                        "collisions per particle >= 0 and <= 1e300")};
     return fallback;
   }
 
@@ -225,7 +231,14 @@ void apply_override(const std::string& source, toml::table& root, const Override
   table->insert_or_assign(path.back(), *value_table.get("v"));
 }
 
-std::int64_t round_half_even(double x) { return static_cast<std::int64_t>(std::nearbyint(x)); }
+/// A disk count computed in double precision, refused before its conversion to an integer
+/// could overflow; ties round to even.
+std::int64_t disk_count(double count, const SectionReader& physics, std::string_view key, const std::string& accepted) {
+  if (!(count <= kMaxDiskCount))
+    physics.fail(key, fmt::format("gives N = {:.6g} disks, more than 2^53 = {:.6g} (exact in double precision): {}",
+                                  count, kMaxDiskCount, accepted));
+  return static_cast<std::int64_t>(std::nearbyint(count));
+}
 
 void derive(Case& c, const SectionReader& physics) {
   constexpr double pi = std::numbers::pi;
@@ -237,35 +250,48 @@ void derive(Case& c, const SectionReader& physics) {
                                  c.source, by_lambda ? "both" : "neither"));
   if (physics.has("packing_fraction") && physics.has("N"))
     physics.fail("N", "give either physics.packing_fraction or physics.N, not both");
+  const std::string size_key = by_lambda ? "L_over_lambda" : "L_sigma";
+  const std::string count_key = physics.has("N") ? "N" : "packing_fraction";
+  c.size_key = {"physics." + size_key, physics.text(size_key)};
+  c.count_key = {"physics." + count_key, physics.has(count_key) ? physics.text(count_key) : "1e-3 (the default)"};
+  const std::string lambda_range = fmt::format("L_over_lambda > 0 and <= {:g}", kMaxBoxLambda);
+  const std::string sigma_range = fmt::format("L_sigma > 1 (sigma) and <= {:g}", kMaxBoxSigma);
 
   std::int64_t N = 0;
   double L = 0.0;
   if (physics.has("N")) {
     N = *physics.integer("N");
-    if (N < 1) physics.fail("N", "accepted an integer N >= 1");
+    if (N < 1 || static_cast<double>(N) > kMaxDiskCount)
+      physics.fail("N", fmt::format("accepted an integer N >= 1 and <= 2^53 = {:.6g}", kMaxDiskCount));
     if (by_lambda) {
-      const double ratio = physics.number_in("L_over_lambda", 0, 0, true, 1e12, false, "L_over_lambda > 0");
+      const double ratio = physics.number_in("L_over_lambda", 0, 0, true, kMaxBoxLambda, false, lambda_range);
       L = 2.0 * sqrt_pi * static_cast<double>(N) / ratio;  // from lambda = L^2 / (2 sqrt(pi) N)
     } else {
-      L = physics.number_in("L_sigma", 0, 1, true, 1e12, false, "L_sigma > 1 (sigma)");
+      L = physics.number_in("L_sigma", 0, 1, true, kMaxBoxSigma, false, sigma_range);
     }
   } else {
     const double phi = physics.number_in("packing_fraction", 1e-3, 0, true, kMaxPackingFraction,
                                          true, "0 < packing_fraction < pi/(2 sqrt 3) = 0.9069");
     const double n = 4.0 * phi / pi;
-    L = by_lambda ? physics.number_in("L_over_lambda", 0, 0, true, 1e12, false, "L_over_lambda > 0") /
-                        (2.0 * sqrt_pi * n)
-                  : physics.number_in("L_sigma", 0, 1, true, 1e12, false, "L_sigma > 1 (sigma)");
+    const double given = by_lambda ? physics.number_in("L_over_lambda", 0, 0, true, kMaxBoxLambda, false, lambda_range)
+                                   : physics.number_in("L_sigma", 0, 1, true, kMaxBoxSigma, false, sigma_range);
+    L = by_lambda ? given / (2.0 * sqrt_pi * n) : given;
+    if (L > kMaxBoxSigma)
+      physics.fail(size_key, fmt::format("gives a box side of {:.6g} sigma at packing fraction {:g}: accepted a side "
+                                         "of at most {:g} sigma", L, phi, kMaxBoxSigma));
     // From L/lambda the count has the closed form (L/lambda)^2 / (16 phi): computing it as
     // n L^2 would turn the reference work's tie 14062.5 into round-off.
-    N = round_half_even(by_lambda ? std::pow(*physics.number("L_over_lambda"), 2) / (16.0 * phi)
-                                  : n * L * L);
+    const double largest = by_lambda ? std::sqrt(16.0 * phi * kMaxDiskCount) : std::sqrt(kMaxDiskCount / n);
+    N = disk_count(by_lambda ? given * given / (16.0 * phi) : n * L * L, physics, size_key,
+                   fmt::format("accepted {} <= {:.6g} at packing fraction {:g}", size_key, largest, phi));
     if (N < 1)
       physics.fail("packing_fraction",
                    fmt::format("leaves no disk in a box of side {:.6g} sigma (N rounds to 0)", L));
   }
-  const std::string size_key = by_lambda ? "L_over_lambda" : "L_sigma";
   if (L <= 1.0) physics.fail(size_key, fmt::format("gives a box side of {:.6g} sigma: a disk does not fit", L));
+  if (!(L <= kMaxBoxSigma))
+    physics.fail(size_key, fmt::format("gives a box side of {:.6g} sigma with N = {}: accepted a side of at most {:g} "
+                                       "sigma", L, N, kMaxBoxSigma));
   auto& d = c.derived;
   d.N = N;
   d.L_sigma = L;
@@ -278,6 +304,11 @@ void derive(Case& c, const SectionReader& physics) {
   d.lambda_sigma = 1.0 / (2.0 * sqrt_pi * d.number_density);
   d.L_over_lambda = L / d.lambda_sigma;
   d.knudsen = d.lambda_sigma / L;
+  // The bounds above keep these finite (n >= 1e-24, lambda <= 1e23); a safeguard for later rules.
+  for (double v : {d.L_sigma, d.number_density, d.packing_fraction, d.lambda_sigma, d.L_over_lambda, d.knudsen})
+    if (!std::isfinite(v) || v <= 0)
+      physics.fail(size_key, fmt::format("gives N = {}, L = {:.6g} sigma, lambda = {:.6g} sigma: not all finite and "
+                                         "positive", N, L, d.lambda_sigma));
 }
 
 nlohmann::json run_length_json(const RunLength& r) {
@@ -328,9 +359,16 @@ Case parse_case(std::string_view text, std::string source, const std::vector<Ove
   if (!physics.has("alpha")) physics.fail("alpha", "is required: 0 < alpha <= 1");
   p.alpha = physics.number_in("alpha", 1, 0, true, 1, false, "0 < alpha <= 1");
   p.alpha_w = physics.number_in("alpha_w", 1, 0, false, 1, false, "0 <= alpha_w <= 1");
-  p.T_wall = physics.number_in("T_wall", 1, 0, true, 1e300, false, "T_wall > 0");
-  p.T_bottom = physics.number_in("T_bottom", p.T_wall, 0, true, 1e300, false, "T_bottom > 0");
-  p.T_top = physics.number_in("T_top", p.T_wall, 0, true, 1e300, false, "T_top > 0");
+  auto temperature = [&](std::string_view key, double fallback) {
+    // "> 0" first for the negative and zero values, then the bounds with their reason.
+    const std::string accepted = fmt::format("{} > 0 and, within three decades of T0, {:g} <= {} <= {:g} "
+                                             "(temperature ratios up to 1e6 keep the engine's arithmetic and its "
+                                             "collapse test sound)", key, kMinTemperature, key, kMaxTemperature);
+    return physics.number_in(key, fallback, kMinTemperature, false, kMaxTemperature, false, accepted);
+  };
+  p.T_wall = temperature("T_wall", 1);
+  p.T_bottom = temperature("T_bottom", p.T_wall);
+  p.T_top = temperature("T_top", p.T_wall);
   // The engine follows parabolic flights between events: with a barometric height T/(m g)
   // below a disk diameter the gas is a layer one disk thick whose wall events come faster
   // than time can advance in double precision.
@@ -354,10 +392,10 @@ Case parse_case(std::string_view text, std::string source, const std::vector<Ove
   pa.sample = particles.run_length("sample", "sample_time", pa.sample);
   pa.grid = particles.grid("grid", pa.grid);
   pa.checkpoint_interval = particles.number_in("checkpoint_interval", pa.checkpoint_interval, 0,
-                                               false, 1e300, false, "seconds >= 0 (0 = never)");
-  pa.tc_time = particles.number_in("tc_time", 0, 0, false, 1e300, false, "a time in tau >= 0 (0 = off)");
+                                               false, 1e300, false, "seconds >= 0 and <= 1e300 (0 = never)");
+  pa.tc_time = particles.number_in("tc_time", 0, 0, false, 1e300, false, "a time in tau >= 0 and <= 1e300 (0 = off)");
   pa.cell_size = particles.number_in("cell_size", 0, 0, false, 1e300, false,
-                                     "0 (automatic) or a side in sigma >= 1");
+                                     "0 (automatic) or a side in sigma >= 1 and <= 1e300");
   if (pa.cell_size != 0.0 && pa.cell_size < 1.0)
     particles.fail("cell_size", "accepted 0 (automatic) or a side in sigma >= 1");
   if (auto storage = particles.string("storage")) {
@@ -367,7 +405,7 @@ Case parse_case(std::string_view text, std::string source, const std::vector<Ove
     pa.storage = *storage;
   }
   pa.sample_interval = particles.number_in("sample_interval", 0, 0, false, 1e300, false,
-                                           "0 (half a mean free time) or a time in tau > 0");
+                                           "0 (half a mean free time) or a time in tau > 0 and <= 1e300");
 
   c.continuum.grid = continuum.grid("grid", c.continuum.grid, kMinContinuumCells,
                                     " (the wall closures reach three cells inward)");
@@ -414,10 +452,15 @@ Case load_case(const std::filesystem::path& file, const std::vector<Override>& o
     throw InputError(fmt::format("{}: is a directory, not a case file", file.string()));
   std::ifstream in(file, std::ios::binary);
   if (!in) throw InputError(fmt::format("{}: cannot read the case file", file.string()));
-  std::stringstream text;
-  text << in.rdbuf();
+  // One byte more than the cap tells a file at the cap from a larger (or endless) one.
+  std::string text(kMaxCaseFileBytes + 1, '\0');
+  in.read(text.data(), static_cast<std::streamsize>(text.size()));
   if (in.bad()) throw InputError(fmt::format("{}: cannot read the case file", file.string()));
-  return parse_case(text.str(), file.string(), overrides);
+  text.resize(static_cast<std::size_t>(in.gcount()));
+  if (text.size() > kMaxCaseFileBytes)
+    throw InputError(fmt::format("{}: larger than {} bytes (1 MiB): not a case file; accepted: a TOML case file "
+                                 "(a few kB)", file.string(), kMaxCaseFileBytes));
+  return parse_case(text, file.string(), overrides);
 }
 
 nlohmann::json derived_json(const Case& c) {
@@ -429,6 +472,332 @@ nlohmann::json derived_json(const Case& c) {
           {"packing_fraction", d.packing_fraction},
           {"number_density", d.number_density},
           {"knudsen", d.knudsen}};
+}
+
+
+// ---------------------------------------------------------------------------------------
+// The rules of each use beyond the loader's.
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+/// Memory of the particle engine a disk: the cell arena (room in every cell, and as much
+/// again for a re-packing), the event queue, the plans, and up to 128 cells a disk at 12
+/// bytes. Measured 1.35 kB at packing fraction 1e-3 (many empty cells), 0.4 kB at 0.05.
+constexpr double kEngineBytesPerDisk = 2048;
+/// The field sampler a bin: 257 mini-blocks of 11 moment sums in doubles, and at the end
+/// the block sums twice more (the blocks and their copy for the jackknife): 68 kB.
+constexpr double kSamplerBytesPerBin = 3 * 257 * 11 * 8;
+/// Six observables a snapshot in doubles, copied once more for their autocorrelation.
+constexpr double kSeriesBytesPerSnapshot = 2 * 6 * 8;
+/// The LU factor (MUMPS, nested dissection) of the flow Jacobian: about 8 k^2 n log2 n
+/// entries of 12 bytes for n cells of k unknowns each: 96 k U log2 n bytes for U = k n
+/// unknowns. Measured: Navier-Stokes 128^2 0.22 GB (formula 0.35), Grad13 256^2 6 GB
+/// (formula 6.4; docs/continuum.md).
+constexpr double kFactorBytes = 96;
+/// The base state (one unknown a cell, a five-point stencil, Krylov): 0.16 GB measured on 512^2.
+constexpr double kBaseStateBytesPerCell = 1024;
+/// A run's snapshot times advance by t += interval: beyond 2^52 intervals t no longer changes.
+constexpr double kMaxIntervalsInRun = 4503599627370496.0;  // 2^52
+
+[[noreturn]] void refuse(const Case& c, const std::string& key, const std::string& value, const std::string& what) {
+  throw InputError(fmt::format("{}: {} = {}: {}", c.source, key, value, what));
+}
+[[noreturn]] void refuse(const Case& c, const GivenKey& key, const std::string& what) {
+  refuse(c, key.key, key.value, what);
+}
+
+std::string bytes_text(double bytes) {
+  if (bytes >= 1e9) return fmt::format("{:.3g} GB", bytes / 1e9);
+  if (bytes >= 1e6) return fmt::format("{:.3g} MB", bytes / 1e6);
+  return fmt::format("{:.3g} kB", bytes / 1e3);
+}
+
+std::string walls_text(const Case& c) {
+  return fmt::format("walls.x = \"{}\", walls.y = \"{}\"", to_string(c.walls.x), to_string(c.walls.y));
+}
+
+bool any_thermal(const Case& c) { return c.walls.x == WallKind::thermal || c.walls.y == WallKind::thermal; }
+bool any_periodic(const Case& c) { return c.walls.x == WallKind::periodic || c.walls.y == WallKind::periodic; }
+
+/// The temperature the run's estimates take: the hottest thermal wall in use, the fastest
+/// the gas can collide (so the snapshots a phase in collisions takes are not overestimated
+/// and a refusal is certain), or T_wall, the initial temperature, which a box without
+/// thermal walls keeps.
+double reference_temperature(const Case& c) {
+  double T = 0;
+  if (c.walls.x == WallKind::thermal) T = std::max(T, c.physics.T_wall);
+  if (c.walls.y == WallKind::thermal) T = std::max({T, c.physics.T_bottom, c.physics.T_top});
+  return T > 0 ? T : c.physics.T_wall;
+}
+
+/// The key of a run length as given: in collisions per particle or in tau.
+std::string run_key(const RunLength& r, std::string_view phase) {
+  return fmt::format("particles.{}{}", phase, r.unit == RunLength::Unit::time ? "_time" : "");
+}
+double phase_time(const Case& c, const RunLength& r) {
+  return r.unit == RunLength::Unit::time ? r.value : r.value / collision_frequency(c);
+}
+double phase_collisions(const Case& c, const RunLength& r) {
+  const double per_particle = r.unit == RunLength::Unit::time ? r.value * collision_frequency(c) : r.value;
+  return per_particle * static_cast<double>(c.derived.N) / 2.0;
+}
+
+void check_particles(const Case& c, const ResourceLimits& limits) {
+  const auto& d = c.derived;
+  const double N = static_cast<double>(d.N);
+  const GivenKey& count = c.count_key.key == "physics.N" ? c.count_key : c.size_key;
+  if (d.N > kMaxParticleDisks)
+    refuse(c, count, fmt::format("{}the particle engine takes at most {} disks (its cell arena is addressed with 32 "
+                                 "bits)", &count == &c.count_key ? "" : fmt::format("gives N = {}: ", d.N),
+                                 kMaxParticleDisks));
+  if (any_periodic(c) && d.L_sigma < 3.0)
+    refuse(c, c.size_key, fmt::format("gives a box side of {:.6g} sigma with {}: accepted a side of at least 3 sigma "
+                                      "in a periodic box (three distinct rows of cells)", d.L_sigma, walls_text(c)));
+  // Where random insertion jams (from a packing fraction of about 0.55) the engine puts the
+  // disks on a square lattice, ceil(sqrt N) a row across the span their centres may take.
+  const double span = std::min(c.walls.x == WallKind::periodic ? d.L_sigma : d.L_sigma - 1.0,
+                               c.walls.y == WallKind::periodic ? d.L_sigma : d.L_sigma - 1.0);
+  const double per_row = std::ceil(std::sqrt(N));
+  const auto room = static_cast<std::int64_t>(std::floor(span / (1.0 + 1e-9)));
+  if (span / per_row < 1.0 + 1e-9)
+    refuse(c, count, fmt::format("{} disks in a box of side {:.6g} sigma: the engine's initial placement falls back on "
+                                 "a square lattice of {} a row, which needs a spacing of at least 1 sigma across the "
+                                 "{:.6g} sigma its centres may take; accepted at most {} disks in this box (packing "
+                                 "fraction {:.4g})", d.N, d.L_sigma, per_row, span, room * room,
+                                 static_cast<double>(room * room) * kPi / 4 / (d.L_sigma * d.L_sigma)));
+  const bool lossy_walls = (c.walls.x == WallKind::inelastic || c.walls.y == WallKind::inelastic) && c.physics.alpha_w < 1;
+  if (!any_thermal(c) && (c.physics.alpha < 1 || lossy_walls))
+    throw InputError(fmt::format(
+        "{}: {} with physics.alpha = {}, physics.alpha_w = {}: no thermal wall replaces the energy the {} lose: the gas "
+        "cools without end and its collisions slow down without end, so the run never reaches its length; accepted: a "
+        "thermal wall (walls.x or walls.y = \"thermal\"), or no loss (physics.alpha = 1, and physics.alpha_w = 1 with "
+        "inelastic walls)", c.source, walls_text(c), c.physics.alpha, c.physics.alpha_w,
+        c.physics.alpha < 1 ? "collisions" : "inelastic walls"));
+
+  const double nu = collision_frequency(c);
+  for (const auto& [phase, length] : {std::pair{"warmup", c.particles.warmup}, std::pair{"sample", c.particles.sample}}) {
+    const std::string key = run_key(length, phase);
+    const std::string value = fmt::format("{}", length.value);
+    if (length.unit == RunLength::Unit::collisions_per_particle && length.value > 0 && d.N < 2)
+      refuse(c, key, value, fmt::format("counts pair collisions, and N = 1 disk never collides: the run would never "
+                                        "end; accepted: particles.{}_time (a length in tau) or N >= 2", phase));
+    const double collisions = phase_collisions(c, length);
+    if (collisions > kMaxRunCollisions)
+      refuse(c, key, value, fmt::format("about {:.3g} pair collisions (N/2 = {:.6g} a collision per particle{}): accepted "
+                                        "at most {:g} (a 64-bit count, and 300 years at 1e8 a second): {} <= {:.3g}",
+                                        collisions, N / 2,
+                                        length.unit == RunLength::Unit::time
+                                            ? fmt::format("; {:.4g} collisions per particle a tau", nu) : "",
+                                        kMaxRunCollisions, key, length.value * kMaxRunCollisions / collisions));
+  }
+
+  const double interval = sample_interval(c), free_time = 1.0 / nu;
+  const std::string interval_value = fmt::format("{}{}", c.particles.sample_interval,
+                                                 c.particles.sample_interval > 0
+                                                     ? "" : fmt::format(" (the default: {:.4g} tau)", interval));
+  const std::string interval_accepted =
+      fmt::format("0 (half a mean free time at T_wall) or a time in tau of at least {:.4g} (1/{:g} of the mean free "
+                  "time 1/nu = {:.4g} tau, nu = 2 sqrt(pi) n sigma sqrt(T/m) at T = {:g})",
+                  free_time / kMaxSnapshotsPerFreeTime, kMaxSnapshotsPerFreeTime, free_time, reference_temperature(c));
+  const double snapshots = estimated_snapshots(c);
+  if (c.particles.sample.value > 0) {
+    if (interval < free_time / kMaxSnapshotsPerFreeTime)
+      refuse(c, "particles.sample_interval", interval_value,
+             fmt::format("{:.3g} snapshots a mean free time ({:.3g} in the sample phase; each visits every disk): "
+                         "accepted {}", free_time / interval, snapshots, interval_accepted));
+    if (snapshots > kMaxSnapshots)
+      refuse(c, run_key(c.particles.sample, "sample"), fmt::format("{}", c.particles.sample.value),
+             fmt::format("takes about {:.3g} field snapshots at particles.sample_interval = {:.4g} tau: accepted at most "
+                         "{:g} (the field sampler counts them in an int): a shorter sample phase or a longer interval",
+                         snapshots, interval, kMaxSnapshots));
+    const double end_time = phase_time(c, c.particles.warmup) + phase_time(c, c.particles.sample);
+    if (end_time / interval > kMaxIntervalsInRun)
+      refuse(c, "particles.sample_interval", interval_value,
+             fmt::format("the run ends near t = {:.3g} tau, {:.3g} intervals: accepted at most 2^52 intervals in a run "
+                         "(beyond, t + interval rounds to t): an interval of at least {:.3g} tau",
+                         end_time, end_time / interval, end_time / kMaxIntervalsInRun));
+  }
+
+  const double engine = kEngineBytesPerDisk * N;
+  const double bins = static_cast<double>(c.particles.grid[0]) * c.particles.grid[1];
+  const double sampler = kSamplerBytesPerBin * bins, series = kSeriesBytesPerSnapshot * snapshots;
+  const double total = engine + sampler + series;
+  if (total > limits.memory_bytes) {
+    const std::string formula = fmt::format(
+        "needs about {} (the engine {:.3g} kB a disk x {}, the field sampler {:.3g} kB a bin x {:g}, the snapshot series "
+        "{:g} B a snapshot x {:.3g}): more than this machine's {} of physical memory",
+        bytes_text(total), kEngineBytesPerDisk / 1e3, d.N, kSamplerBytesPerBin / 1e3, bins, kSeriesBytesPerSnapshot,
+        snapshots, bytes_text(limits.memory_bytes));
+    if (sampler >= engine && sampler >= series)
+      refuse(c, "particles.grid", fmt::format("[{}, {}]", c.particles.grid[0], c.particles.grid[1]),
+             formula + fmt::format("; accepted at most about {:.3g} bins",
+                                   std::max(0.0, limits.memory_bytes - engine - series) / kSamplerBytesPerBin));
+    if (engine >= series)
+      refuse(c, count, formula + fmt::format("; accepted at most about {:.3g} disks",
+                                             std::max(0.0, limits.memory_bytes - sampler - series) / kEngineBytesPerDisk));
+    refuse(c, "particles.sample_interval", interval_value, formula + "; accepted: a longer interval or a shorter sample");
+  }
+}
+
+void check_memory_of_continuum(const Case& c, CaseUse use, const ResourceLimits& limits) {
+  const double bytes = estimated_memory_bytes(c, use);
+  if (bytes <= limits.memory_bytes) return;
+  const auto [nx, ny] = c.continuum.grid;
+  // The largest square grid that fits, for the message.
+  Case fitting = c;
+  int side = 4;
+  for (int step = 1 << 15; step > 0; step /= 2) {
+    fitting.continuum.grid = {side + step, side + step};
+    if (side + step <= 65536 && estimated_memory_bytes(fitting, use) <= limits.memory_bytes) side += step;
+  }
+  const std::string formula =
+      use == CaseUse::base_state
+          ? fmt::format("about {:g} kB a cell", kBaseStateBytesPerCell / 1e3)
+          : fmt::format("{} x {} cells of {} unknowns with continuum.model = \"{}\"; the LU factor about {:g} B x "
+                        "unknowns x unknowns a cell x log2(cells)",
+                        nx, ny, c.continuum.model == "navier-stokes" ? 4 : 8, c.continuum.model, kFactorBytes);
+  refuse(c, "continuum.grid", fmt::format("[{}, {}]", nx, ny),
+         fmt::format("needs about {} ({}): more than this machine's {} of physical memory; accepted a grid of at most "
+                     "about [{}, {}]", bytes_text(bytes), formula, bytes_text(limits.memory_bytes), side, side));
+}
+
+void check_base_state(const Case& c, const ResourceLimits& limits) {
+  if (c.continuum.walls != ContinuumWalls::fixed)
+    throw OutOfScope(fmt::format("{}: continuum.walls = \"{}\": the hydrostatic base state (u = 0) has fixed walls; "
+                                 "with kinetic walls the slip and creep drive a flow: use zerog flow", c.source,
+                                 to_string(c.continuum.walls)));
+  if (c.physics.gravity != 0.0)
+    throw OutOfScope(fmt::format("{}: physics.gravity = {}: the hydrostatic base state is computed without gravity "
+                                 "(with gravity and dissipative sidewalls none exists): use zerog flow", c.source,
+                                 c.physics.gravity));
+  if (!any_thermal(c))
+    throw OutOfScope(fmt::format("{}: {}: a hydrostatic base state needs a pair of thermal walls (the only energy "
+                                 "source)", c.source, walls_text(c)));
+  check_memory_of_continuum(c, CaseUse::base_state, limits);
+}
+
+void check_flow_problem(const Case& c, const ResourceLimits& limits) {
+  const bool thirteen_moments = c.continuum.model != "navier-stokes";
+  const bool walls = c.walls.x != WallKind::periodic || c.walls.y != WallKind::periodic;
+  if (thirteen_moments && walls && c.continuum.walls != ContinuumWalls::kinetic)
+    throw InputError(fmt::format("{}: continuum.model = \"{}\" with continuum.walls = \"fixed\": the 13-moment "
+                                 "model takes its wall conditions from the kinetic theory; accepted: "
+                                 "continuum.walls = \"kinetic\"", c.source, c.continuum.model));
+  if (!any_thermal(c)) {
+    for (WallKind w : {c.walls.x, c.walls.y})
+      if (w == WallKind::inelastic && c.physics.alpha_w < 1.0)
+        throw InputError(
+            fmt::format("{}: physics.alpha_w = {} with {}: without thermal walls the box has no steady or homogeneous "
+                        "state to perturb; accepted: a pair of thermal walls, or walls that lose no energy",
+                        c.source, c.physics.alpha_w, walls_text(c)));
+    if (c.physics.gravity != 0.0)
+      throw OutOfScope(fmt::format("{}: physics.gravity = {} without thermal walls: the continuum solvers need a "
+                                   "pair of thermal walls with gravity", c.source, c.physics.gravity));
+  }
+  check_continuum_grid(c.continuum.model == "r13", {c.walls.x, c.walls.y}, c.continuum.grid[0], c.continuum.grid[1]);
+  check_memory_of_continuum(c, CaseUse::flow_problem, limits);
+}
+
+}  // namespace
+
+std::string_view commands_of(CaseUse use) {
+  switch (use) {
+    case CaseUse::particles: return "simulate, onset, sweep";
+    case CaseUse::base_state: return "basestate";
+    case CaseUse::flow_problem: return "stability, threshold";
+    case CaseUse::steady_flow: return "flow";
+  }
+  return "?";
+}
+
+ResourceLimits ResourceLimits::of_this_machine() {
+  const long pages = ::sysconf(_SC_PHYS_PAGES), page = ::sysconf(_SC_PAGE_SIZE);
+  return {pages > 0 && page > 0 ? static_cast<double>(pages) * static_cast<double>(page)
+                                : std::numeric_limits<double>::infinity()};
+}
+
+double collision_frequency(const Case& c) {
+  return 2.0 * std::sqrt(kPi) * c.derived.number_density * std::sqrt(reference_temperature(c));
+}
+
+double sample_interval(const Case& c) {
+  return c.particles.sample_interval > 0 ? c.particles.sample_interval
+                                         : 0.5 * c.derived.lambda_sigma / std::sqrt(kPi * c.physics.T_wall / 2);
+}
+
+double estimated_snapshots(const Case& c) { return phase_time(c, c.particles.sample) / sample_interval(c); }
+
+double estimated_memory_bytes(const Case& c, CaseUse use) {
+  const double cells = static_cast<double>(c.continuum.grid[0]) * c.continuum.grid[1];
+  switch (use) {
+    case CaseUse::particles:
+      return kEngineBytesPerDisk * static_cast<double>(c.derived.N) +
+             kSamplerBytesPerBin * c.particles.grid[0] * c.particles.grid[1] +
+             kSeriesBytesPerSnapshot * estimated_snapshots(c);
+    case CaseUse::base_state: return kBaseStateBytesPerCell * cells;
+    case CaseUse::flow_problem:
+    case CaseUse::steady_flow: {
+      const double per_cell = c.continuum.model == "navier-stokes" ? 4 : 8;
+      return kFactorBytes * per_cell * cells * per_cell * std::log2(std::max(cells, 2.0));
+    }
+  }
+  return 0;
+}
+
+void check_continuum_grid(bool r13, const std::array<WallKind, 2>& walls, int nx, int ny) {
+  auto least_along = [&](WallKind w) { return r13 && w != WallKind::periodic ? 6 : kMinContinuumCells; };
+  const int least = std::max(least_along(walls[0]), least_along(walls[1]));
+  if (nx < least_along(walls[0]) || ny < least_along(walls[1]))
+    throw InputError(fmt::format("continuum.grid = [{}, {}]: the discretisation needs at least {} cells a side{}", nx,
+                                 ny, least, r13 ? " with continuum.model = \"r13\"" : ""));
+}
+
+void check_flow_energy_source(std::string_view source, const std::array<WallKind, 2>& walls) {
+  if (walls[0] != WallKind::thermal && walls[1] != WallKind::thermal)
+    throw OutOfScope(fmt::format("{}: walls.x = \"{}\", walls.y = \"{}\": a steady flow needs a pair of thermal walls "
+                                 "(the only energy source)", source, to_string(walls[0]), to_string(walls[1])));
+}
+
+void check_case_for(const Case& c, CaseUse use, const ResourceLimits& limits) {
+  switch (use) {
+    case CaseUse::particles: return check_particles(c, limits);
+    case CaseUse::base_state: return check_base_state(c, limits);
+    case CaseUse::flow_problem: return check_flow_problem(c, limits);
+    case CaseUse::steady_flow:
+      check_flow_problem(c, limits);
+      return check_flow_energy_source(c.source, {c.walls.x, c.walls.y});
+  }
+}
+
+std::vector<CaseVerdict> check_case(const Case& c, const ResourceLimits& limits) {
+  std::vector<CaseVerdict> verdicts;
+  for (CaseUse use : kCaseUses) {
+    CaseVerdict v{use, "", false};
+    try {
+      check_case_for(c, use, limits);
+    } catch (const OutOfScope& e) {
+      v.refusal = e.what(), v.out_of_scope = true;
+    } catch (const InputError& e) {
+      v.refusal = e.what();
+    }
+    verdicts.push_back(std::move(v));
+  }
+  // One line a reason, with every use that gives it (stability and flow share their rules).
+  std::vector<std::pair<std::string, std::string>> reasons;
+  for (const auto& v : verdicts) {
+    if (v.refusal.empty() || v.out_of_scope) continue;
+    auto same = std::find_if(reasons.begin(), reasons.end(), [&](const auto& r) { return r.first == v.refusal; });
+    if (same == reasons.end()) reasons.emplace_back(v.refusal, std::string(commands_of(v.use)));
+    else same->second += ", " + std::string(commands_of(v.use));
+  }
+  if (!reasons.empty()) {
+    std::string text;
+    for (const auto& [reason, commands] : reasons)
+      text += fmt::format("{}{} (refused by {})", text.empty() ? "" : "\n", reason, commands);
+    throw InputError(text);
+  }
+  return verdicts;
 }
 
 }  // namespace zerog

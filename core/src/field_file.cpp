@@ -1,6 +1,10 @@
 #include "zerog/core/field_file.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <functional>
+#include <string_view>
 
 #include <fmt/format.h>
 #include <hdf5.h>
@@ -13,11 +17,36 @@ namespace zerog {
 namespace fs = std::filesystem;
 namespace {
 
+/// Why the last HDF5 call failed: the operating system's reason where there is one (a full
+/// disk, a file size limit; HDF5's file driver puts errno's text in its message as
+/// "error message = '...'"), else the innermost message of HDF5's error stack.
+std::string hdf5_reason() {
+  struct Found {
+    std::string os, innermost;
+  } found;
+  auto visit = [](unsigned depth, const H5E_error2_t* error, void* data) -> herr_t {
+    auto& f = *static_cast<Found*>(data);
+    const std::string text = error->desc ? error->desc : "";
+    if (depth == 0) f.innermost = text;
+    constexpr std::string_view marker = "error message = '";
+    if (const auto at = text.find(marker); at != std::string::npos && f.os.empty()) {
+      const auto begin = at + marker.size();
+      f.os = text.substr(begin, text.find('\'', begin) - begin);
+    }
+    return 0;
+  };
+  H5Ewalk2(H5E_DEFAULT, H5E_WALK_UPWARD, visit, &found);
+  const std::string& reason = found.os.empty() ? found.innermost : found.os;
+  return reason.empty() ? "" : " (" + reason + ")";
+}
+
+[[noreturn]] void fail(const std::string& what) { throw RuntimeFailure("HDF5: cannot " + what + hdf5_reason()); }
+
 /// Owns one HDF5 identifier and closes it with the matching call.
 class Handle {
  public:
   Handle(hid_t id, herr_t (*close)(hid_t), const std::string& what) : id_(id), close_(close) {
-    if (id_ < 0) throw RuntimeFailure("HDF5: cannot " + what);
+    if (id_ < 0) fail(what);
   }
   Handle(const Handle&) = delete;
   Handle& operator=(const Handle&) = delete;
@@ -30,7 +59,7 @@ class Handle {
 };
 
 void check(herr_t status, const std::string& what) {
-  if (status < 0) throw RuntimeFailure("HDF5: cannot " + what);
+  if (status < 0) fail(what);
 }
 
 void write_string_attribute(hid_t target, const std::string& name, const std::string& text) {
@@ -168,17 +197,38 @@ const Field* FieldSet::find(const std::string& name) const {
 /// zerog reports HDF5 failures itself, as one message; HDF5's own stack dump is noise.
 static void silence_hdf5_error_stack() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
 
-void write_field_file(const fs::path& path, const FieldSet& set) {
+/// Writes an HDF5 file atomically: HDF5 builds it in memory (the core driver, no backing
+/// store) and the bytes go to disk with ordinary I/O. A full disk is then reported with
+/// the system's reason, and HDF5 never holds a file it cannot flush (HDF5 1.10 crashes at
+/// exit on one).
+static void write_hdf5_atomically(const fs::path& path, const std::function<void(hid_t)>& fill) {
   silence_hdf5_error_stack();
+  write_atomically(path, [&](const fs::path& temporary) {
+    std::vector<char> image;
+    {
+      Handle access(H5Pcreate(H5P_FILE_ACCESS), H5Pclose, "create file access properties");
+      check(H5Pset_fapl_core(access, 1 << 20, false), "build " + path.string() + " in memory");
+      Handle file(H5Fcreate(temporary.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, access), H5Fclose,
+                  "create " + path.string());
+      fill(file);
+      check(H5Fflush(file, H5F_SCOPE_GLOBAL), "flush " + path.string());
+      const ssize_t size = H5Fget_file_image(file, nullptr, 0);
+      if (size < 0) fail("take the image of " + path.string());
+      image.resize(static_cast<std::size_t>(size));
+      if (H5Fget_file_image(file, image.data(), image.size()) < 0) fail("take the image of " + path.string());
+    }
+    write_bytes(temporary, std::string_view(image.data(), image.size()), path);
+  });
+}
+
+void write_field_file(const fs::path& path, const FieldSet& set) {
   const auto& g = set.grid;
   for (const auto& f : set.fields) {
     if (f.value.size() != g.cells() || (!f.error.empty() && f.error.size() != g.cells()))
       throw InputError(fmt::format("field '{}' has {} values (errors: {}) on a {} x {} grid", f.name,
                                    f.value.size(), f.error.size(), g.nx, g.ny));
   }
-  write_atomically(path, [&](const fs::path& temporary) {
-    Handle file(H5Fcreate(temporary.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose,
-                "create " + path.string());
+  write_hdf5_atomically(path, [&](hid_t file) {
     write_string_attribute(file, "schema", kFieldSchema);
     write_string_attribute(file, "zerog_version", version());
     write_string_attribute(file, "parameters", set.parameters.dump());
@@ -212,7 +262,6 @@ void write_field_file(const fs::path& path, const FieldSet& set) {
       Handle series(H5Gcreate2(file, "series", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose, "create /series");
       for (const auto& [name, values] : set.series) write_dataset(series, name, values, {values.size()});
     }
-    check(H5Fflush(file, H5F_SCOPE_GLOBAL), "flush " + path.string());
   });
   fs::path sidecar = path;
   sidecar.replace_extension(".xmf");
@@ -221,30 +270,27 @@ void write_field_file(const fs::path& path, const FieldSet& set) {
 
 void write_table_file(const fs::path& path, const nlohmann::json& attributes,
                       const std::vector<std::pair<std::string, std::vector<double>>>& columns) {
-  silence_hdf5_error_stack();
-  write_atomically(path, [&](const fs::path& temporary) {
-    Handle file(H5Fcreate(temporary.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose,
-                "create " + path.string());
+  write_hdf5_atomically(path, [&](hid_t file) {
     write_string_attribute(file, "schema", "zerog-table-1");
     write_string_attribute(file, "zerog_version", version());
     write_string_attribute(file, "attributes", attributes.dump());
     Handle group(H5Gcreate2(file, "columns", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose, "create /columns");
     for (const auto& [name, values] : columns) write_dataset(group, name, values, {values.size()});
-    check(H5Fflush(file, H5F_SCOPE_GLOBAL), "flush " + path.string());
   });
 }
 
-FieldSet read_field_file(const fs::path& path) {
-  silence_hdf5_error_stack();
-  std::error_code ec;
-  if (!fs::exists(path, ec)) throw InputError(fmt::format("{}: no such field file", path.string()));
-  if (H5Fis_hdf5(path.c_str()) <= 0)
-    throw InputError(fmt::format("{}: not an HDF5 file", path.string()));
+namespace {
+
+FieldSet read_field_file_contents(const fs::path& path) {
   Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose, "open " + path.string());
   if (read_string_attribute(file, "schema") != kFieldSchema)
     throw InputError(fmt::format("{}: not a {} field file", path.string(), kFieldSchema));
   FieldSet set;
-  set.parameters = nlohmann::json::parse(read_string_attribute(file, "parameters"));
+  try {
+    set.parameters = nlohmann::json::parse(read_string_attribute(file, "parameters"));
+  } catch (const nlohmann::json::exception& e) {
+    throw RuntimeFailure(fmt::format("its 'parameters' attribute is not JSON: {}", e.what()));
+  }
   const auto x = read_dataset(file, "/grid/x_sigma");
   const auto y = read_dataset(file, "/grid/y_sigma");
   auto read_double = [&](const char* name) {
@@ -255,6 +301,11 @@ FieldSet read_field_file(const fs::path& path) {
   };
   set.grid = {static_cast<int>(x.size()), static_cast<int>(y.size()), read_double("grid.Lx_sigma"),
               read_double("grid.Ly_sigma"), read_double("grid.lambda_sigma")};
+  const auto& g = set.grid;
+  if (x.empty() || y.empty() || x.size() > 65536 || y.size() > 65536 || !(g.Lx_sigma > 0) || !(g.Ly_sigma > 0) ||
+      !(g.lambda_sigma > 0) || !std::isfinite(g.Lx_sigma + g.Ly_sigma + g.lambda_sigma))
+    throw RuntimeFailure(fmt::format("its grid ({} x {} cells, {} x {} sigma, lambda {} sigma) is not a grid", x.size(),
+                                     y.size(), g.Lx_sigma, g.Ly_sigma, g.lambda_sigma));
   Handle fields(H5Gopen2(file, "fields", H5P_DEFAULT), H5Gclose, "open /fields");
   hsize_t count = 0;
   check(H5Gget_num_objs(fields, &count), "count /fields");
@@ -273,9 +324,30 @@ FieldSet read_field_file(const fs::path& path) {
     }
     if (std::find(names.begin(), names.end(), name + "_err") != names.end())
       f.error = read_dataset(fields, name + "_err");
+    if (f.value.size() != g.cells() || (!f.error.empty() && f.error.size() != g.cells()))
+      throw RuntimeFailure(fmt::format("field '{}' has {} values (errors: {}) on its {} x {} grid", name, f.value.size(),
+                                       f.error.size(), g.nx, g.ny));
     set.fields.push_back(std::move(f));
   }
   return set;
+}
+
+}  // namespace
+
+FieldSet read_field_file(const fs::path& path) {
+  silence_hdf5_error_stack();
+  std::error_code ec;
+  if (!fs::exists(path, ec)) throw InputError(fmt::format("{}: no such field file", path.string()));
+  if (H5Fis_hdf5(path.c_str()) <= 0)
+    throw InputError(fmt::format("{}: not an HDF5 file", path.string()));
+  // A file that is HDF5 but cannot be read through is an input as damaged as one that is not
+  // HDF5 at all: exit 2 for both, with what failed.
+  try {
+    return read_field_file_contents(path);
+  } catch (const RuntimeFailure& e) {
+    throw InputError(fmt::format("{}: a damaged field file ({}); write it again with the command that made it",
+                                 path.string(), e.what()));
+  }
 }
 
 }  // namespace zerog

@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <functional>
 #include <limits>
+#include <map>
 #include <optional>
 #include <sstream>
 #include <tuple>
@@ -13,8 +15,10 @@
 #include "zerog/core/errors.hpp"
 #include "zerog/core/flow_diagnostics.hpp"
 #include "zerog/core/output.hpp"
+#include "zerog/core/run_identity.hpp"
 #include "zerog/core/version.hpp"
 #include "zerog/particles/run.hpp"
+#include "point_folders.hpp"
 
 namespace zerog::coupling {
 namespace fs = std::filesystem;
@@ -218,6 +222,58 @@ Case onset_point_case(const OnsetPlan& plan, double alpha_w) {
 
 fs::path onset_point_folder(const fs::path& out, double alpha_w) { return out / fmt::format("alphaw{:g}", alpha_w); }
 
+namespace {
+
+/// What a point folder was made for (PointFolders::recorded_identity), or, for folders from
+/// before the records with only finished replicas, what replica 0 of theirs was made for.
+nlohmann::json recorded_identity(const fs::path& folder, int replicas) {
+  if (auto found = PointFolders::recorded_identity(folder); !found.is_null()) return found;
+  std::error_code ec;
+  for (int r = 0; r < replicas; ++r) {
+    const fs::path summary = particles::replica_folder(folder, r) / "summary.json";
+    if (!fs::exists(summary, ec)) continue;
+    try {
+      auto found = particle_run_identity(read_json(summary).at("parameters"));
+      found["particles"]["seed"] = found["particles"]["seed"].get<std::uint64_t>() - static_cast<std::uint64_t>(r);
+      return found;  // with the point's seed: replica r runs with seed + r
+    } catch (const std::exception&) {
+      return {{"record", fmt::format("replica {} summary unreadable", r)}};
+    }
+  }
+  return nullptr;
+}
+
+}  // namespace
+
+void reconcile_onset_points(const OnsetPlan& plan, const fs::path& out, bool rerun_changed) {
+  std::map<fs::path, double> folders;
+  for (double aw : plan.alpha_w)  // folder names keep 6 significant digits: closer values would share one
+    if (const auto [other, added] = folders.emplace(onset_point_folder(out, aw), aw); !added)
+      throw InputError(fmt::format("--alpha-w: {} and {} would share the folder {}: accepted values that differ in "
+                                   "their first 6 significant digits", other->second, aw, other->first.string()));
+  PointFolders points("onset", out, rerun_changed);
+  for (double aw : plan.alpha_w) {
+    const fs::path folder = onset_point_folder(out, aw);
+    if (!points.take(folder, folder.string(), recorded_identity(folder, plan.replicas), onset_point_case(plan, aw).parameters))
+      continue;
+    // A combined result of another number of replicas is recombined; the replicas are kept.
+    std::error_code ec;
+    if (!fs::exists(folder / "summary.json", ec)) continue;
+    int combined = -1;
+    try {
+      combined = read_json(folder / "summary.json").value("replicas", -1);
+    } catch (const InputError&) {
+    }
+    if (combined == plan.replicas) continue;
+    fmt::print(stderr, "zerog onset: {} combined {} replicas, {} are asked: recombining\n", folder.string(), combined,
+               plan.replicas);
+    fs::remove(folder / "summary.json", ec);
+    fs::remove(folder / "fields.h5", ec);
+    fs::remove(folder / "fields.xmf", ec);
+  }
+  points.finish();
+}
+
 void run_onset_points(const OnsetPlan& plan, const fs::path& out, bool overwrite, int rank, int ranks, bool progress) {
   for (std::size_t k = 0; k < plan.alpha_w.size(); ++k) {
     const fs::path folder = onset_point_folder(out, plan.alpha_w[k]);
@@ -226,13 +282,34 @@ void run_onset_points(const OnsetPlan& plan, const fs::path& out, bool overwrite
     // Combined already, or failed (inelastic collapse, ...): reported, not rerun.
     if (!overwrite && (fs::exists(folder / "summary.json", ec) || fs::exists(folder / kFailedFile, ec))) continue;
     const Case c = onset_point_case(plan, plan.alpha_w[k]);
-    if (progress) fmt::print(stderr, "zerog onset: rank {}: alpha_w = {:g}\n", rank, plan.alpha_w[k]);
+    const int offset = static_cast<int>(k) * plan.replicas;
+    if (progress)
+      fmt::print(stderr, "zerog onset: rank {}: point {} of {}: alpha_w = {:g}\n", rank, k + 1, plan.alpha_w.size(),
+                 plan.alpha_w[k]);
+    const particles::RunOptions options{folder, overwrite, progress};
     try {
-      particles::run_replicas(c, plan.replicas, {folder, overwrite, progress}, rank, ranks,
-                              static_cast<int>(k) * plan.replicas);
+      try {
+        particles::run_replicas(c, plan.replicas, options, rank, ranks, offset);
+      } catch (const DamagedCheckpoint& e) {
+        // This rank's replicas of the point that are not finished intact start again (the
+        // damaged one among them); the others are kept.
+        fmt::print(stderr, "zerog onset: rank {}: alpha_w = {:g}: {}; that replica starts again\n", rank,
+                   plan.alpha_w[k], e.what());
+        for (int r = 0; r < plan.replicas; ++r) {
+          if ((offset + r) % ranks != rank) continue;
+          const fs::path replica = particles::replica_folder(folder, r);
+          bool intact = false;
+          try {
+            intact = particles::replica_finished(replica, particles::replica_case(c, r));
+          } catch (const DamagedCheckpoint&) {
+          }
+          if (!intact) fs::remove_all(replica, ec);
+        }
+        particles::run_replicas(c, plan.replicas, options, rank, ranks, offset);
+      }
     } catch (const RuntimeFailure& e) {
       if (std::string(e.what()).find("interrupted by signal") != std::string::npos) throw;
-      write_json_atomically(folder / kFailedFile, {{"failure", e.what()}});
+      write_json_atomically(folder / kFailedFile, {{"failure", e.what()}, {"parameters", c.parameters}});
       if (progress) fmt::print(stderr, "zerog onset: rank {}: alpha_w = {:g} failed: {}\n", rank, plan.alpha_w[k], e.what());
     }
   }

@@ -17,6 +17,7 @@
 #include "zerog/core/output.hpp"
 #include "zerog/core/version.hpp"
 #include "zerog/particles/run.hpp"
+#include "point_folders.hpp"
 
 namespace zerog::coupling {
 namespace fs = std::filesystem;
@@ -181,6 +182,20 @@ Case point_case(const SweepPlan& plan, const SweepPoint& p) {
   return load_case(plan.base_case, overrides);
 }
 
+void reconcile_sweep_points(const SweepPlan& plan, const fs::path& out, bool rerun_changed) {
+  std::set<std::string> names;
+  for (const auto& p : plan.points)  // folder names keep 6 significant digits: closer values would share one
+    if (!names.insert(p.name).second)
+      throw InputError(fmt::format("{}: two points share the folder {}: accepted values that differ in their first 6 "
+                                   "significant digits", plan.file.string(), p.name));
+  PointFolders points("sweep", out, rerun_changed);
+  for (const auto& p : plan.points) {
+    const fs::path folder = out / "points" / p.name;
+    points.take(folder, p.name, PointFolders::recorded_identity(folder), point_case(plan, p).parameters);
+  }
+  points.finish();
+}
+
 void run_sweep_points(const SweepPlan& plan, const fs::path& out, int rank, int ranks, bool progress) {
   const auto start = std::chrono::steady_clock::now();
   int done = 0, mine = 0;
@@ -200,18 +215,23 @@ void run_sweep_points(const SweepPlan& plan, const fs::path& out, int rank, int 
         try {
           particles::run_simulation(c, {folder, fresh, false});
           return std::nullopt;
+        } catch (const DamagedCheckpoint&) {
+          throw;
         } catch (const RuntimeFailure& e) {
           if (std::string(e.what()).find("interrupted by signal") != std::string::npos) throw;
           return std::string(e.what());
         }
       };
-      auto failure = attempt(false);
-      if (failure && failure->find("not a zerog checkpoint") != std::string::npos) {
+      std::optional<std::string> failure;
+      try {
+        failure = attempt(false);
+      } catch (const DamagedCheckpoint& e) {
+        fmt::print(stderr, "zerog sweep: rank {}: point {}: {}; the point starts again\n", rank, p.name, e.what());
         fs::remove(folder / "checkpoint.bin", ec);
         failure = attempt(true);
       }
       if (failure) {
-        write_json_atomically(folder / "failed.json", {{"failure", *failure}});
+        write_json_atomically(folder / "failed.json", {{"failure", *failure}, {"parameters", c.parameters}});
         if (progress) fmt::print(stderr, "zerog sweep: rank {}: point {} failed: {}\n", rank, p.name, *failure);
       }
     }

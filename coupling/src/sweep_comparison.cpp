@@ -13,6 +13,7 @@
 #include "zerog/core/errors.hpp"
 #include "zerog/core/field_file.hpp"
 #include "zerog/core/output.hpp"
+#include "zerog/core/run_identity.hpp"
 #include "zerog/core/version.hpp"
 #include "zerog/coupling/compare.hpp"
 #include "zerog/coupling/sweep.hpp"
@@ -55,7 +56,7 @@ nlohmann::json compare_sweep(const SweepComparisonSettings& settings) {
   auto plan = load_sweep(sweep["sweep_file"].get<std::string>());
   plan.overrides.insert(plan.overrides.end(), settings.overrides.begin(), settings.overrides.end());
   auto with_grid = [&](Case c) {
-    if (settings.grid) c.continuum.grid = *settings.grid;
+    if (settings.grid) c.continuum.grid = *settings.grid, c.parameters["continuum"]["grid"] = *settings.grid;
     return c;
   };
   int rank = 0;
@@ -97,6 +98,19 @@ nlohmann::json compare_sweep(const SweepComparisonSettings& settings) {
     const auto s = read_json(*settings.continuum / "summary.json");
     if (s.value("command", "") != "threshold" || !s.contains("thresholds"))
       throw InputError(fmt::format("--continuum {}: not a finished zerog threshold folder", settings.continuum->string()));
+    // Its thresholds stand for this sweep's only if everything but the swept keys is the same.
+    auto unswept = [](nlohmann::json parameters) {
+      parameters.erase("particles");
+      for (const char* key : {"alpha", "alpha_w", "L_over_lambda", "N", "L_sigma", "packing_fraction"})
+        parameters["physics"].erase(key);
+      return parameters;
+    };
+    const auto differences = parameter_differences(unswept(s.value("parameters", nlohmann::json::object())),
+                                                   unswept(with_grid(point_case(plan, plan.points.front())).parameters));
+    if (!differences.empty())
+      throw InputError(fmt::format("--continuum {}: its thresholds are of another case ({}); run zerog threshold on the "
+                                   "sweep's case, or compare without --continuum", settings.continuum->string(),
+                                   differences.front()));
     previous = s["thresholds"];
   }
   nlohmann::json thresholds = nlohmann::json::array();

@@ -11,6 +11,7 @@
 #include <fmt/format.h>
 
 #include "zerog/core/errors.hpp"
+#include "binary_io.hpp"
 
 namespace zerog::particles {
 namespace {
@@ -60,8 +61,9 @@ constexpr double kUnused = std::numeric_limits<double>::quiet_NaN();
 /// possible partner.
 constexpr double kSkinFraction = 0.4;
 /// The arena holds at most ~48 doubles a disk (room in every cell, and as much again
-/// before a packing), addressed with 32 bits.
-constexpr std::int64_t kMaxDisks = 50'000'000;
+/// before a packing), addressed with 32 bits: kMaxParticleDisks (core, where the case
+/// rules refuse more).
+constexpr std::int64_t kMaxDisks = kMaxParticleDisks;
 /// At most this many cells per disk: bounds the memory of the grid (arrays: 12 bytes an
 /// empty cell; lists: 4 bytes, and at most kMaxListCells in all).
 constexpr double kMaxCellsPerDisk = 128, kMaxListCellsPerDisk = 1024, kMaxListCells = 1 << 26;
@@ -184,31 +186,23 @@ std::int32_t pair_times_in_gravity(const double* __restrict store, std::int32_t 
   return pair_times_body<true>(store, stride, n, skip, limit, frame, out);
 }
 
-template <typename T>
-void write_raw(std::ostream& out, const T& value) {
-  out.write(reinterpret_cast<const char*>(&value), sizeof(T));
-}
-template <typename T>
-void read_raw(std::istream& in, T& value) {
-  in.read(reinterpret_cast<char*>(&value), sizeof(T));
-}
-template <typename T>
-void write_vector(std::ostream& out, const std::vector<T>& v) {
-  write_raw(out, static_cast<std::uint64_t>(v.size()));
-  out.write(reinterpret_cast<const char*>(v.data()), static_cast<std::streamsize>(v.size() * sizeof(T)));
-}
-/// False if the stream ends early or holds a length beyond max_size.
-template <typename T>
-bool read_vector(std::istream& in, std::vector<T>& v, std::uint64_t max_size) {
-  std::uint64_t n = 0;
-  read_raw(in, n);
-  if (!in || n > max_size) return false;
-  v.resize(n);
-  in.read(reinterpret_cast<char*>(v.data()), static_cast<std::streamsize>(n * sizeof(T)));
-  return static_cast<bool>(in);
-}
+using binary::read_raw;
+using binary::read_vector;
+using binary::write_raw;
+using binary::write_vector;
 
-constexpr char kCheckpointMagic[8] = {'Z', 'E', 'R', 'O', 'G', 'E', 'D', '5'};
+/// The engine's part of a checkpoint (checkpoint.hpp), format 6.
+constexpr char kCheckpointMagic[8] = {'Z', 'E', 'R', 'O', 'G', 'E', 'D', '6'};
+/// A loaded disk may hold at most this many times the largest temperature (initial, walls)
+/// in kinetic energy, beside what falling through the box gives: a Maxwellian gas reaches
+/// it with probability e^-1000, and no collision adds energy.
+constexpr double kMaxEnergyInTemperatures = 1000;
+/// A loaded state may place disks this far (in sigma, per sigma of box side) past their
+/// cells' edges, or their planned contacts and crossings this far off; round-off is ~1e-16.
+constexpr double kLoadTolerancePerSide = 1e-9;
+/// A loaded state may overlap disks by at most this (in sigma): a hundred times the
+/// round-off overlaps of long runs (below 1e-10, the engine's tests).
+constexpr double kLoadOverlap = 1e-8;
 
 }  // namespace
 
@@ -1175,12 +1169,7 @@ void Engine::save(std::ostream& out) const {
 }
 
 void Engine::load(std::istream& in) {
-  const RuntimeFailure corrupt(
-      "checkpoint: the particle state is truncated or damaged (a full disk, an interrupted copy); rerun with "
-      "--overwrite to start afresh");
-  const RuntimeFailure mismatch(
-      "checkpoint: the particle state is of another system or another version of zerog; rerun with --overwrite to "
-      "start afresh");
+  const auto damaged = [](const std::string& what) { return DamagedCheckpoint("the particle state " + what); };
   char magic[sizeof(kCheckpointMagic)];
   in.read(magic, sizeof(magic));
   std::int64_t N = 0;
@@ -1191,10 +1180,21 @@ void Engine::load(std::istream& in) {
   read_raw(in, L);
   read_raw(in, cells);
   read_raw(in, storage);
-  if (!in || std::memcmp(magic, kCheckpointMagic, sizeof(magic)) != 0 || N != settings_.N ||
-      L != settings_.L || cells < 1 || cells > 32767 ||
-      (storage != CellStorage::arrays && storage != CellStorage::lists))
-    throw mismatch;
+  if (!in) throw damaged("ends early");
+  if (std::memcmp(magic, kCheckpointMagic, sizeof(magic)) != 0) throw damaged("lacks the engine's format mark");
+  if (N != settings_.N || L != settings_.L)
+    throw damaged(fmt::format("is of {} disks in a box of side {} sigma, not of the case's {} in {}", N, L,
+                              settings_.N, settings_.L));
+  // The grid the engine could have chosen: the settings' fixed side, or within its memory
+  // bounds (so that a damaged count cannot allocate more).
+  const bool storage_allowed = (storage == CellStorage::arrays || storage == CellStorage::lists) &&
+                               (settings_.storage == CellStorage::automatic || settings_.storage == storage);
+  const bool cells_allowed = settings_.cell_size > 0 ? cells == cells_
+                                                     : cells >= min_cells_per_side_ &&
+                                                           cells <= max_cells_per_side_[storage == CellStorage::lists];
+  if (!storage_allowed || !cells_allowed)
+    throw damaged(fmt::format("has a grid this case cannot have ({} cells a side, storage {})", cells,
+                              static_cast<int>(storage)));
   read_raw(in, now_);
   read_raw(in, origin_);
   read_raw(in, adapted_at_);
@@ -1204,10 +1204,7 @@ void Engine::load(std::istream& in) {
   std::vector<Plan> plans;
   if (!in || !read_vector(in, disks_, n) || !read_vector(in, plans, n) || !read_vector(in, collisions_, n) ||
       !read_vector(in, collisions_at_adapt_, n) || !read_vector(in, history_, n))
-    throw corrupt;
-  if (disks_.size() != n || plans.size() != n || collisions_.size() != n || collisions_at_adapt_.size() != n ||
-      history_.size() != n)
-    throw mismatch;
+    throw damaged("ends early or has a table of another length than the disks'");
   set_grid({cells, storage});
   for (std::int32_t i = 0; i < static_cast<std::int32_t>(n); ++i) plan(i) = plans[i];
   std::uint64_t stored = 0;
@@ -1216,19 +1213,21 @@ void Engine::load(std::istream& in) {
   for (std::int32_t index = 0; index < static_cast<std::int32_t>(ipow(cells_, kDim)); ++index) {
     std::int32_t size = 0;
     read_raw(in, size);
-    if (!in || size < 0 || static_cast<std::uint64_t>(size) > n - stored) throw corrupt;
+    if (!in || size < 0 || static_cast<std::uint64_t>(size) > n - stored)
+      throw damaged(fmt::format("has a cell of {} disks beyond the {} disks", size, n));
     stored += static_cast<std::uint64_t>(size);
     values.resize(static_cast<std::size_t>(kFields) * size);
     in.read(reinterpret_cast<char*>(values.data()), static_cast<std::streamsize>(values.size() * sizeof(double)));
-    if (!in) throw corrupt;
+    if (!in) throw damaged("ends early");
     for (std::int32_t k = 0; k < size; ++k) {  // every disk once, where its record says
       const double id = values[static_cast<std::size_t>(kFieldId) * size + k];
-      if (!(id >= 0 && id < static_cast<double>(n)) || seen[static_cast<std::size_t>(id)]) throw corrupt;
+      if (!(id >= 0 && id < static_cast<double>(n)) || id != std::floor(id) || seen[static_cast<std::size_t>(id)])
+        throw damaged(fmt::format("lists a disk {} that is not one of the {} or twice", id, n));
       const Disk& d = disks_[static_cast<std::size_t>(id)];
       const bool placed = std::all_of(d.coords.begin(), d.coords.end(), [&](std::int16_t x) { return x >= 0 && x < cells_; });
       if (!placed || cell_index(coordinates(static_cast<std::int32_t>(id))) != index || d.cell != index ||
           (storage_ == CellStorage::arrays && d.slot != k))
-        throw corrupt;
+        throw damaged(fmt::format("has disk {} in cell {} where its record puts it elsewhere", id, index));
       seen[static_cast<std::size_t>(id)] = true;
     }
     if (storage_ == CellStorage::arrays) {
@@ -1247,11 +1246,99 @@ void Engine::load(std::istream& in) {
       insert(j, coordinates(j), r, v, values[static_cast<std::size_t>(kFieldT) * size + k]);
     }
   }
-  if (stored != n) throw corrupt;
+  if (stored != n) throw damaged(fmt::format("places {} of its {} disks", stored, n));
   if (storage_ == CellStorage::arrays) pack_arena();  // with room to grow
+  check_loaded_state();
   queue_.reset(static_cast<std::int32_t>(disks_.size()));
   for (std::int32_t i = 0; i < static_cast<std::int32_t>(disks_.size()); ++i) schedule(i);
   queue_.rebuild(now_);
+}
+
+void Engine::check_loaded_state() const {
+  const auto damaged = [](const std::string& what) { return DamagedCheckpoint("the particle state " + what); };
+  const auto n = static_cast<std::int32_t>(disks_.size());
+  if (!(now_ >= 0 && now_ < kNever && origin_ >= 0 && origin_ < kNever && adapted_at_ >= 0 && adapted_at_ <= time()))
+    throw damaged(fmt::format("has impossible times (now {}, origin {}, last grid choice {})", now_, origin_, adapted_at_));
+  if (random_.state == decltype(random_.state){}) throw damaged("has a random-number state of zeros");
+  // Every event is one of these; every collision counts on both disks, a wall hit on one.
+  std::uint64_t wall_hits = 0;
+  for (int w = 0; w < 2 * kDim; ++w) {
+    const WallKind kind = settings_.walls[w / 2];
+    if ((kind == WallKind::periodic && tally_.wall_collisions[w] != 0) ||
+        !std::isfinite(tally_.wall_energy_in[w]) || (kind != WallKind::thermal && tally_.wall_energy_in[w] != 0))
+      throw damaged(fmt::format("has a tally of the {} wall that its kind cannot give", kWallNames[w]));
+    wall_hits += tally_.wall_collisions[w];
+  }
+  if (tally_.events != tally_.pair_collisions + wall_hits + tally_.cell_crossings + tally_.stale_events)
+    throw damaged(fmt::format("counts {} events, not the sum of its collisions, wall hits, crossings and stale events",
+                              tally_.events));
+  if (!(tally_.energy_loss_collisions >= 0 && tally_.energy_loss_collisions < kNever &&
+        tally_.energy_loss_sidewalls >= 0 && tally_.energy_loss_sidewalls < kNever && std::isfinite(tally_.virial)))
+    throw damaged("has impossible energy tallies");
+  std::uint64_t changes = 0, changes_since_choice = 0;
+  for (std::int32_t i = 0; i < n; ++i) {
+    changes += collisions_[i];
+    changes_since_choice += static_cast<std::uint32_t>(collisions_[i] - collisions_at_adapt_[i]);
+  }
+  const std::uint64_t velocity_changes = 2 * tally_.pair_collisions + wall_hits;
+  if (static_cast<std::uint32_t>(changes) != static_cast<std::uint32_t>(velocity_changes) ||
+      changes_since_choice > velocity_changes)
+    throw damaged("has per-disk collision counts that do not add up to its tally");
+
+  double hottest = settings_.T_initial;
+  for (double T : settings_.wall_temperature) hottest = std::max(hottest, T);
+  const double speed_limit2 =
+      2.0 * (kMaxEnergyInTemperatures * hottest + std::abs(settings_.gravity) * settings_.L);
+  const double tolerance = kLoadTolerancePerSide * std::max(settings_.L, 1.0);
+  for (std::int32_t i = 0; i < n; ++i) {
+    const auto s = state(i);
+    const Disk& d = disks_[i];
+    Vec r, v;
+    for (int a = 0; a < kDim; ++a) r[a] = s[kFieldR + a], v[a] = s[kFieldV + a];
+    const double t = s[kFieldT];
+    if (!(t >= 0 && t <= now_)) throw damaged(fmt::format("has disk {} at a time {} after now ({})", i, t, now_));
+    if (!(norm2(v) <= speed_limit2))
+      throw damaged(fmt::format("has disk {} at a speed {} beyond any this case reaches ({})", i,
+                                std::sqrt(norm2(v)), std::sqrt(speed_limit2)));
+    for (int a = 0; a < kDim; ++a)  // inside its cell (so in the box), to round-off
+      if (!(r[a] >= lower_bound_[a][d.coords[a]] - tolerance && r[a] <= upper_bound_[a][d.coords[a]] + tolerance))
+        throw damaged(fmt::format("has disk {} at {} = {} outside its cell and the box", i, a == 0 ? "x" : "y", r[a]));
+    const Bookkeeping& h = history_[i];
+    if (!(h.last_collision <= now_) || h.rapid_collisions > kCollapseCount)
+      throw damaged(fmt::format("has an impossible collision history of disk {}", i));
+  }
+  // The plans: due now or later; a pair event with a partner, on contact unless stale; a
+  // boundary event on the edge its kind names, a wall only where there is one.
+  for (std::int32_t i = 0; i < n; ++i) {
+    const Plan& p = plan(i);
+    if (!(p.pair_time >= now_ && p.boundary_time >= now_))
+      throw damaged(fmt::format("has disk {}'s next events before now", i));
+    const std::int32_t j = p.partner;
+    if ((j == -1) != (p.pair_time == kNever) || j < -1 || j >= n || j == i)
+      throw damaged(fmt::format("has disk {} planned to meet disk {}", i, j));
+    if (j >= 0 && collisions_[j] == p.partner_collisions) {
+      const double distance = std::sqrt(norm2(separation(position_local(i, p.pair_time), position_local(j, p.pair_time))));
+      if (!(std::abs(distance - 1.0) <= tolerance))
+        throw damaged(fmt::format("plans disks {} and {} to collide {} sigma apart", i, j, distance));
+    }
+    const std::uint8_t kind = disks_[i].boundary;
+    const int axis = kind & kAxisMask, upward = (kind & kUpward) != 0;
+    if (axis >= kDim || (kind & ~(kAxisMask | kUpward | kWall)) != 0)
+      throw damaged(fmt::format("has disk {}'s next boundary event of an unknown kind", i));
+    if (p.boundary_time == kNever) {
+      if (settings_.gravity != 0.0 || norm2(velocity_local(i, now_)) != 0.0)
+        throw damaged(fmt::format("has moving disk {} planned never to cross a cell's edge", i));
+      continue;
+    }
+    const int c = disks_[i].coords[axis];
+    const bool walled = settings_.walls[axis] != WallKind::periodic;
+    const bool at_wall = walled && (upward ? c == cells_ - 1 : c == 0);
+    const double edge = upward ? upper_bound_[axis][c] : lower_bound_[axis][c];
+    if (at_wall != ((kind & kWall) != 0) || !(std::abs(position_local(i, p.boundary_time)[axis] - edge) <= tolerance))
+      throw damaged(fmt::format("plans disk {}'s next cell or wall crossing away from its cell's edge", i));
+  }
+  if (const double overlap = max_overlap(); !(overlap <= kLoadOverlap))
+    throw damaged(fmt::format("has overlapping disks (by {} sigma)", overlap));
 }
 
 }  // namespace zerog::particles

@@ -7,8 +7,11 @@
 #include <ostream>
 #include <stdexcept>
 
+#include <fmt/format.h>
+
 #include "zerog/core/errors.hpp"
 #include "zerog/particles/engine.hpp"
+#include "binary_io.hpp"
 
 namespace zerog::particles {
 namespace {
@@ -144,23 +147,10 @@ Estimate estimate(const FieldGrid& g, const std::vector<double>& S, double snaps
   return e;
 }
 
-template <typename T>
-void write_raw(std::ostream& out, const T& v) { out.write(reinterpret_cast<const char*>(&v), sizeof v); }
-template <typename T>
-void read_raw(std::istream& in, T& v) { in.read(reinterpret_cast<char*>(&v), sizeof v); }
-void write_doubles(std::ostream& out, const std::vector<double>& v) {
-  write_raw(out, static_cast<std::uint64_t>(v.size()));
-  out.write(reinterpret_cast<const char*>(v.data()), static_cast<std::streamsize>(v.size() * sizeof(double)));
-}
-void read_doubles(std::istream& in, std::vector<double>& v) {
-  std::uint64_t n = 0;
-  read_raw(in, n);
-  if (!in || n > (std::uint64_t{1} << 34))
-    throw RuntimeFailure("the field sampler state is truncated or damaged (a full disk, an interrupted copy); rerun "
-                         "with --overwrite to start afresh");
-  v.resize(n);
-  in.read(reinterpret_cast<char*>(v.data()), static_cast<std::streamsize>(n * sizeof(double)));
-}
+using binary::read_raw;
+using binary::read_vector;
+using binary::write_raw;
+using binary::write_vector;
 
 }  // namespace
 
@@ -212,12 +202,13 @@ void FieldSampler::add(const std::vector<Vec>& positions, const std::vector<Vec>
   close_snapshot();
 }
 
-FieldResult FieldSampler::finish(double interval, const nlohmann::json& parameters) const {
-  return finish({this}, interval, parameters);
+FieldResult FieldSampler::finish(double interval, const nlohmann::json& parameters,
+                                 const std::function<void()>& poll) const {
+  return finish({this}, interval, parameters, poll);
 }
 
 FieldResult FieldSampler::finish(const std::vector<const FieldSampler*>& runs, double interval,
-                                 const nlohmann::json& parameters) {
+                                 const nlohmann::json& parameters, const std::function<void()>& poll) {
   if (runs.empty()) throw std::logic_error("FieldSampler::finish: no runs");
   const FieldGrid& grid = runs.front()->grid_;
   const std::size_t size = runs.front()->current_.size();
@@ -245,6 +236,7 @@ FieldResult FieldSampler::finish(const std::vector<const FieldSampler*>& runs, d
     for (std::size_t s = 0; s < size; ++s) total[s] += S[k][s];
     total_snaps += snaps[k];
   }
+  if (poll) poll();
   const Estimate full = estimate(grid, total, total_snaps);
   // Jackknife over blocks: leave one out, spread of the estimates.
   const std::size_t nf = full.fields.size(), cells = grid.cells(), na = full.amplitudes.size();
@@ -253,6 +245,7 @@ FieldResult FieldSampler::finish(const std::vector<const FieldSampler*>& runs, d
   std::vector<double> sa(na, 0.0), sa2(na, 0.0);
   std::vector<double> left(size);
   for (int k = 0; k < count; ++k) {
+    if (poll) poll();
     for (std::size_t s = 0; s < size; ++s) left[s] = total[s] - S[k][s];
     const Estimate e = estimate(grid, left, total_snaps - snaps[k]);
     for (std::size_t f = 0; f < nf; ++f)
@@ -323,20 +316,49 @@ FieldSampler::RunBlocks FieldSampler::blocks(double interval) const {
 
 void FieldSampler::save(std::ostream& out) const {
   write_raw(out, blocks_done_), write_raw(out, per_block_), write_raw(out, in_current_), write_raw(out, snapshots_);
-  write_doubles(out, current_);
-  write_doubles(out, blocks_);
-  write_doubles(out, series_);
+  write_vector(out, current_);
+  write_vector(out, blocks_);
+  write_vector(out, series_);
 }
 
-void FieldSampler::load(std::istream& in) {
+void FieldSampler::load(std::istream& in, std::int64_t disks) {
+  const auto damaged = [](const std::string& what) { return DamagedCheckpoint("the field sampler state " + what); };
   read_raw(in, blocks_done_), read_raw(in, per_block_), read_raw(in, in_current_), read_raw(in, snapshots_);
-  read_doubles(in, current_);
-  read_doubles(in, blocks_);
-  read_doubles(in, series_);
-  if (!in)
-    throw RuntimeFailure("the field sampler state ends early: the file is truncated or damaged (a full disk, an "
-                         "interrupted copy); rerun with --overwrite to start afresh");
-  if (current_.size() != grid_.cells() * kMoments) throw RuntimeFailure("checkpoint: field sampler state does not match the grid");
+  if (!in) throw damaged("ends early");
+  // The counts close_snapshot leaves: fewer blocks than the store holds, blocks of a power of
+  // two snapshots (longer than one only once a merge has filled half the store), fewer in the
+  // block being filled, and every snapshot in one of them.
+  const bool whole_blocks = per_block_ >= 1 && per_block_ <= (1 << 30) && (per_block_ & (per_block_ - 1)) == 0 &&
+                            (per_block_ == 1 || blocks_done_ >= max_blocks_ / 2);
+  if (blocks_done_ < 0 || blocks_done_ >= max_blocks_ || !whole_blocks || in_current_ < 0 ||
+      in_current_ >= per_block_ ||
+      snapshots_ != std::int64_t{blocks_done_} * per_block_ + in_current_)
+    throw damaged(fmt::format("has counts that do not fit together ({} blocks of {} snapshots, {} more, {} in all; "
+                              "at most {} blocks)", blocks_done_, per_block_, in_current_, snapshots_, max_blocks_ - 1));
+  const std::size_t size = grid_.cells() * kMoments;
+  if (!read_vector(in, current_, size) || !read_vector(in, blocks_, std::uint64_t{size} * blocks_done_) ||
+      !read_vector(in, series_, std::uint64_t{kObservables} * snapshots_))
+    throw damaged("ends early or holds tables of other sizes than its counts and grid give");
+  // Every value finite; each snapshot counted every disk once, the even moments and the
+  // kinetic energy not negative, the imbalances of disk numbers within the disks.
+  const auto counted = [&](const double* sums, double snapshots) {
+    double total = 0;
+    for (std::size_t b = 0; b < grid_.cells(); ++b) {
+      const double* m = sums + b * kMoments;
+      if (!(m[0] >= 0 && m[0] == std::floor(m[0]) && m[3] >= 0 && m[5] >= 0 && m[10] >= 0)) return false;
+      total += m[0];
+    }
+    return total == snapshots * static_cast<double>(disks);
+  };
+  const auto finite = [](const std::vector<double>& v) {
+    return std::all_of(v.begin(), v.end(), [](double x) { return std::isfinite(x); });
+  };
+  bool consistent = finite(current_) && finite(blocks_) && finite(series_) && counted(current_.data(), in_current_);
+  for (int b = 0; consistent && b < blocks_done_; ++b) consistent = counted(&blocks_[b * size], per_block_);
+  for (std::size_t k = 0; consistent && k < series_.size(); k += kObservables)
+    consistent = series_[k] >= 0 && std::abs(series_[k + 1]) <= disks && std::abs(series_[k + 2]) <= disks;
+  if (!consistent) throw damaged(fmt::format("holds sums that {} disks a snapshot cannot give", disks));
+  observables_.fill(0.0);
 }
 
 }  // namespace zerog::particles

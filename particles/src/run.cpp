@@ -4,9 +4,6 @@
 #include <cmath>
 #include <csignal>
 #include <cstring>
-#include <fstream>
-#include <numbers>
-#include <sstream>
 
 #include <fmt/format.h>
 
@@ -14,6 +11,7 @@
 #include "zerog/core/output.hpp"
 #include "zerog/core/version.hpp"
 #include "zerog/core/field_file.hpp"
+#include "zerog/particles/checkpoint.hpp"
 #include "zerog/particles/engine.hpp"
 #include "zerog/particles/fields.hpp"
 
@@ -44,18 +42,7 @@ class SignalGuard {
   struct sigaction old_int_ {}, old_term_ {};
 };
 
-/// Where a run stands; saved in the checkpoint beside the engine state.
-struct Progress {
-  int phase = 0;  // 0 warmup, 1 sample, 2 done
-  std::uint64_t phase_start_collisions = 0;
-  double phase_start_time = 0;
-  double loop_seconds = 0;  // wall-clock seconds spent in the event loop, over all resumes
-  double kinetic_energy_start = 0, potential_energy_start = 0;
-  double next_snapshot = 0;     // absolute time of the next field snapshot
-  double sampling_seconds = 0;  // wall-clock seconds spent taking snapshots
-};
-
-const char* phase_name(int phase) { return phase == 0 ? "warmup" : "sample"; }
+const char* phase_name(int phase) { return phase == 0 ? "warmup" : phase == 1 ? "sample" : "post-processing"; }
 
 /// A hash of every position and velocity bit: equal states have equal checksums.
 std::string state_checksum(const Engine& e) {
@@ -72,44 +59,10 @@ std::string state_checksum(const Engine& e) {
   return fmt::format("{:016x}", h);
 }
 
-void write_checkpoint(const fs::path& file, const Engine& engine, const FieldSampler& sampler,
-                      const Progress& progress, const nlohmann::json& parameters) {
-  write_atomically(file, [&](const fs::path& temporary) {
-    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
-    const std::string header = parameters.dump();
-    const std::uint64_t size = header.size();
-    out.write(reinterpret_cast<const char*>(&size), sizeof size);
-    out.write(header.data(), static_cast<std::streamsize>(size));
-    out.write(reinterpret_cast<const char*>(&progress), sizeof progress);
-    engine.save(out);
-    sampler.save(out);
-    out.flush();
-    if (!out) throw RuntimeFailure(fmt::format("{}: cannot write the checkpoint", file.string()));
-  });
+/// The bins of the case's fields.
+FieldGrid field_grid(const Case& c) {
+  return {c.particles.grid[0], c.particles.grid[1], c.derived.L_sigma, c.derived.L_sigma, c.derived.lambda_sigma};
 }
-
-/// Reads the parameters a checkpoint was made with; the stream is left at the progress.
-nlohmann::json read_checkpoint_header(std::ifstream& in, const fs::path& file) {
-  std::uint64_t size = 0;
-  in.read(reinterpret_cast<char*>(&size), sizeof size);
-  if (!in || size > (1u << 24)) throw RuntimeFailure(fmt::format("{}: not a zerog checkpoint", file.string()));
-  std::string header(size, '\0');
-  in.read(header.data(), static_cast<std::streamsize>(size));
-  try {
-    return nlohmann::json::parse(header);
-  } catch (const nlohmann::json::exception&) {
-    throw RuntimeFailure(fmt::format("{}: not a zerog checkpoint", file.string()));
-  }
-}
-
-/// What must agree for a checkpoint to be resumed: everything but how often to checkpoint.
-nlohmann::json resume_key(nlohmann::json parameters) {
-  parameters["particles"].erase("checkpoint_interval");
-  return parameters;
-}
-
-template <typename T>
-void write_raw(std::ostream& out, const T& v) { out.write(reinterpret_cast<const char*>(&v), sizeof v); }
 
 constexpr const char* kSamplerFile = "sampler.bin";
 
@@ -142,40 +95,37 @@ nlohmann::json run_simulation(const Case& c, const RunOptions& options) {
   const fs::path checkpoint = options.out / "checkpoint.bin";
   prepare_output_folder(options.out, options.overwrite);
   Engine engine(EngineSettings::from_case(c));
-  const FieldGrid grid{c.particles.grid[0], c.particles.grid[1], c.derived.L_sigma, c.derived.L_sigma,
-                       c.derived.lambda_sigma};
-  FieldSampler sampler(grid);
-  // Half a mean free time at T_wall: lambda / <|v|>, <|v|> = sqrt(pi T / 2) in 2D.
-  const double interval = c.particles.sample_interval > 0
-                              ? c.particles.sample_interval
-                              : 0.5 * c.derived.lambda_sigma / std::sqrt(std::numbers::pi * c.physics.T_wall / 2);
+  FieldSampler sampler(field_grid(c));
+  const double interval = sample_interval(c);
   Progress progress;
   progress.kinetic_energy_start = engine.kinetic_energy();
   progress.potential_energy_start = engine.potential_energy();
   bool resumed = false;
   if (fs::exists(checkpoint) && !options.overwrite) {
-    std::ifstream in(checkpoint, std::ios::binary);
-    if (resume_key(read_checkpoint_header(in, checkpoint)) != resume_key(c.parameters))
-      throw InputError(fmt::format("--out {}: holds a checkpoint of a different case; use another folder "
-                                   "or --overwrite to start afresh", options.out.string()));
-    in.read(reinterpret_cast<char*>(&progress), sizeof progress);
-    engine.load(in);
-    sampler.load(in);
+    progress = read_checkpoint(checkpoint, c, interval, engine, sampler);
     resumed = true;
     fmt::print(stderr, "zerog simulate: resuming {} at {} collisions, t = {:.6g} tau\n",
                phase_name(progress.phase), engine.tally().pair_collisions, engine.time());
   }
 
   const SignalGuard signals;
-  const auto N = static_cast<double>(engine.size());
+  // On a signal: a checkpoint that the same command resumes from (in the post-processing,
+  // one of phase 2 that resumes straight to it), and the message onset and sweep look for.
+  const auto stop_on_signal = [&] {
+    if (g_signal == 0) return;
+    write_checkpoint(checkpoint, c.parameters, progress, engine, sampler);
+    throw RuntimeFailure(fmt::format("interrupted by signal {} {} at {} collisions; checkpoint written to {}: run the "
+                                     "same command to resume", static_cast<int>(g_signal),
+                                     progress.phase == 2 ? "in the post-processing" : "in the event loop",
+                                     engine.tally().pair_collisions, checkpoint.string()));
+  };
   auto phase_length = [&](int phase) { return phase == 0 ? c.particles.warmup : c.particles.sample; };
   const auto run_start = Clock::now();
   auto last_checkpoint = run_start, last_report = run_start;
   while (progress.phase < 2) {
     const RunLength length = phase_length(progress.phase);
     const bool by_time = length.unit == RunLength::Unit::time;
-    const auto target_collisions =
-        progress.phase_start_collisions + static_cast<std::uint64_t>(std::ceil(length.value * N / 2.0));
+    const auto target_collisions = progress.phase_start_collisions + phase_collisions(length, engine.size());
     const double target_time = progress.phase_start_time + length.value;
     auto finished = [&] {
       return by_time ? engine.next_event_time() > target_time
@@ -196,15 +146,10 @@ nlohmann::json run_simulation(const Case& c, const RunOptions& options) {
       }
       const auto now = Clock::now();
       progress.loop_seconds += std::chrono::duration<double>(now - chunk_start).count();
-      if (g_signal != 0) {
-        write_checkpoint(checkpoint, engine, sampler, progress, c.parameters);
-        throw RuntimeFailure(fmt::format("interrupted by signal {} at {} collisions; checkpoint written to {}: "
-                                         "run the same command to resume", static_cast<int>(g_signal),
-                                         engine.tally().pair_collisions, checkpoint.string()));
-      }
+      stop_on_signal();
       if (c.particles.checkpoint_interval > 0 &&
           std::chrono::duration<double>(now - last_checkpoint).count() >= c.particles.checkpoint_interval) {
-        write_checkpoint(checkpoint, engine, sampler, progress, c.parameters);
+        write_checkpoint(checkpoint, c.parameters, progress, engine, sampler);
         last_checkpoint = Clock::now();
       }
       if (options.progress && std::chrono::duration<double>(now - run_start).count() > 3.0 &&
@@ -228,6 +173,8 @@ nlohmann::json run_simulation(const Case& c, const RunOptions& options) {
     progress.next_snapshot = engine.time() + interval;
   }
 
+  stop_on_signal();
+  const auto N = static_cast<double>(engine.size());
   const Tally& t = engine.tally();
   const double ke_end = engine.kinetic_energy(), pe_end = engine.potential_energy();
   double energy_in = 0;
@@ -282,7 +229,8 @@ nlohmann::json run_simulation(const Case& c, const RunOptions& options) {
   if (sampler.snapshots() >= 2 * FieldSampler::kMinBlocks) {
     nlohmann::json field_parameters = c.parameters;
     field_parameters["sampling"] = {{"interval", interval}, {"snapshots", sampler.snapshots()}};
-    const FieldResult fields = sampler.finish(interval, field_parameters);
+    const FieldResult fields = sampler.finish(interval, field_parameters, stop_on_signal);
+    stop_on_signal();
     write_field_file(options.out / "fields.h5", fields.fields);
     summary.update(field_summary(fields, c.derived.lambda_sigma));
     warn_about(fields, "particles.warmup", "particles.sample");
@@ -290,15 +238,7 @@ nlohmann::json run_simulation(const Case& c, const RunOptions& options) {
     fmt::print(stderr, "zerog simulate: warning: {} snapshots are too few for fields (need {}); no fields.h5\n",
                sampler.snapshots(), 2 * FieldSampler::kMinBlocks);
   }
-  if (options.keep_sampler) {
-    write_atomically(options.out / kSamplerFile, [&](const fs::path& temporary) {
-      std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
-      write_raw(out, interval);
-      sampler.save(out);
-      out.flush();
-      if (!out) throw RuntimeFailure(fmt::format("{}: cannot write the sampler state", (options.out / kSamplerFile).string()));
-    });
-  }
+  if (options.keep_sampler) write_sampler_file(options.out / kSamplerFile, interval, sampler);
   write_json_atomically(options.out / "summary.json", summary);
   std::error_code ignored;
   fs::remove(checkpoint, ignored);
@@ -316,12 +256,19 @@ fs::path replica_folder(const fs::path& out, int replica) { return out / fmt::fo
 
 namespace {
 
-bool replica_finished(const fs::path& folder) {
+bool has_replica_outputs(const fs::path& folder) {
   std::error_code ec;
   return fs::exists(folder / "summary.json", ec) && fs::exists(folder / kSamplerFile, ec);
 }
 
 }  // namespace
+
+bool replica_finished(const fs::path& folder, const Case& replica) {
+  if (!has_replica_outputs(folder)) return false;
+  FieldSampler sampler(field_grid(replica));
+  read_sampler_file(folder / kSamplerFile, replica.derived.N, sampler);
+  return true;
+}
 
 void run_replicas(const Case& c, int replicas, const RunOptions& options, int rank, int ranks, int offset) {
   if (replicas < 1) throw InputError(fmt::format("--replicas {}: accepted 1 or more", replicas));
@@ -329,7 +276,7 @@ void run_replicas(const Case& c, int replicas, const RunOptions& options, int ra
   for (int r = 0; r < replicas; ++r) {
     if ((offset + r) % ranks != rank) continue;
     const fs::path folder = replica_folder(options.out, r);
-    if (!options.overwrite && replica_finished(folder)) {
+    if (!options.overwrite && replica_finished(folder, replica_case(c, r))) {
       if (resume_key(read_json(folder / "summary.json")["parameters"]) != resume_key(replica_case(c, r).parameters))
         throw InputError(fmt::format("--out {}: holds a run of a different case; use another folder or --overwrite "
                                      "to start afresh", folder.string()));
@@ -346,8 +293,6 @@ void run_replicas(const Case& c, int replicas, const RunOptions& options, int ra
 }
 
 nlohmann::json combine_replicas(const Case& c, int replicas, const RunOptions& options) {
-  const FieldGrid grid{c.particles.grid[0], c.particles.grid[1], c.derived.L_sigma, c.derived.L_sigma,
-                       c.derived.lambda_sigma};
   std::vector<FieldSampler> samplers;
   nlohmann::json per_replica = nlohmann::json::array();
   double interval = 0, wall_seconds = 0;
@@ -355,20 +300,11 @@ nlohmann::json combine_replicas(const Case& c, int replicas, const RunOptions& o
   nlohmann::json N;
   for (int r = 0; r < replicas; ++r) {
     const fs::path folder = replica_folder(options.out, r);
-    if (!replica_finished(folder))
+    if (!has_replica_outputs(folder))
       throw RuntimeFailure(fmt::format("replica {} is not finished ({}): run the same command to finish it", r, folder.string()));
     const auto s = read_json(folder / "summary.json");
-    std::ifstream in(folder / kSamplerFile, std::ios::binary);
-    double replica_interval = 0;
-    in.read(reinterpret_cast<char*>(&replica_interval), sizeof replica_interval);
-    samplers.emplace_back(grid);
-    try {
-      if (!in) throw RuntimeFailure("truncated");
-      samplers.back().load(in);
-    } catch (const RuntimeFailure&) {
-      throw RuntimeFailure(fmt::format("{}: the sampler state is truncated or damaged; rerun with --overwrite to "
-                                       "start afresh", (folder / kSamplerFile).string()));
-    }
+    samplers.emplace_back(field_grid(c));
+    const double replica_interval = read_sampler_file(folder / kSamplerFile, c.derived.N, samplers.back());
     if (r > 0 && replica_interval != interval)
       throw RuntimeFailure(fmt::format("replica {} was sampled at another interval than replica 0", r));
     interval = replica_interval;

@@ -12,6 +12,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "zerog/core/errors.hpp"
+
 namespace zerog {
 
 /// What a pair of opposite walls does to a disk that hits it.
@@ -84,8 +86,17 @@ struct DerivedQuantities {
   double knudsen = 0.0;           ///< lambda / L
 };
 
+/// A key as given in the case (dotted) and its value as written, for the messages of rules
+/// that act on the derived quantities.
+struct GivenKey {
+  std::string key;
+  std::string value;
+};
+
 struct Case {
   std::string source;  ///< file name (or "<string>") for messages
+  GivenKey size_key;   ///< physics.L_over_lambda or physics.L_sigma: what set the box side
+  GivenKey count_key;  ///< physics.N or physics.packing_fraction: what set the number of disks
   PhysicsSettings physics;
   WallSettings walls;
   ParticleSettings particles;
@@ -102,8 +113,13 @@ struct Override {
 };
 Override parse_override(std::string_view text);
 
+/// The largest case file read (case files are a few kB); larger files, and endless ones
+/// such as /dev/zero, are refused after reading one byte more.
+inline constexpr std::size_t kMaxCaseFileBytes = std::size_t{1} << 20;
+
 /// Loads, overrides, validates and derives. Throws InputError naming the key, the value
-/// and what is accepted.
+/// and what is accepted. These are the rules every command applies; what a command needs
+/// beyond them is `check_case_for` below.
 Case load_case(const std::filesystem::path& file, const std::vector<Override>& overrides = {});
 Case parse_case(std::string_view text, std::string source, const std::vector<Override>& overrides = {});
 
@@ -112,5 +128,88 @@ nlohmann::json derived_json(const Case& c);
 
 /// Largest packing fraction of equal disks (hexagonal packing), pi / (2 sqrt 3).
 inline constexpr double kMaxPackingFraction = 0.90689968211710892;
+
+/// Bounds of the loader. Temperatures within three decades of T0 keep every ratio of two of
+/// them below 1e6: the engine's collapse test (collisions 1e-9 mean free times apart at
+/// T_wall) then does not fire on a gas heated by a hotter wall (at a ratio of 1e12 it did),
+/// and sums of |v|^4 over disks and snapshots stay finite. N up to 2^53 is exact in double precision. The box side is
+/// bounded in sigma whichever key gives it, so n and lambda stay finite.
+inline constexpr double kMinTemperature = 1e-3, kMaxTemperature = 1e3;
+inline constexpr double kMaxDiskCount = 9007199254740992.0;  // 2^53
+inline constexpr double kMaxBoxSigma = 1e12, kMaxBoxLambda = 1e12;
+
+// ---------------------------------------------------------------------------------------
+// What each command needs beyond the loader's rules: one place for the rules, which the
+// commands apply (simulate, and through FlowProblem/BaseStateProblem::from_case the
+// continuum commands) and `zerog check` applies all of.
+
+/// The disks the particle engine takes (its cell arena is addressed with 32 bits); the
+/// engine's own limit (particles/src/engine.cpp) is this one.
+inline constexpr std::int64_t kMaxParticleDisks = 50'000'000;
+/// A run's pair collisions are counted in 64 bits; 1e18 is 300 years at 1e8 a second.
+inline constexpr double kMaxRunCollisions = 1e18;
+/// Field snapshots a mean free time at most (the default interval takes 2.5): each visits
+/// every disk, so faster sampling costs more than the dynamics and repeats the same state.
+inline constexpr double kMaxSnapshotsPerFreeTime = 100;
+/// The field sampler counts snapshots in an int.
+inline constexpr double kMaxSnapshots = 1e9;
+
+/// The commands that read a case, grouped by the rules they apply beyond the loader's.
+enum class CaseUse {
+  particles,     ///< simulate, onset, sweep: the particle engine and its field sampler
+  base_state,    ///< basestate: the hydrostatic state (Navier-Stokes, fixed walls, no gravity)
+  flow_problem,  ///< stability, threshold: FlowProblem::from_case, about a steady or homogeneous state
+  steady_flow,   ///< flow: FlowProblem::from_case and an energy source for a steady state
+};
+inline constexpr CaseUse kCaseUses[] = {CaseUse::particles, CaseUse::base_state, CaseUse::flow_problem,
+                                        CaseUse::steady_flow};
+/// The commands of a use, for messages ("simulate, onset, sweep").
+std::string_view commands_of(CaseUse use);
+
+/// A use that does not treat this kind of system, though another command does (the base
+/// state without gravity, a steady flow without a thermal wall): the command refuses it,
+/// but the case is not invalid.
+class OutOfScope : public InputError {
+ public:
+  using InputError::InputError;
+};
+
+/// What the resource rules compare their estimates with.
+struct ResourceLimits {
+  double memory_bytes = 0;  ///< the physical memory of this machine
+  static ResourceLimits of_this_machine();
+};
+
+/// Order-of-magnitude memory of a use of the case, in bytes, with the formula in case.cpp.
+double estimated_memory_bytes(const Case& c, CaseUse use);
+/// Field snapshots the particle sample phase takes: its length in tau (in collisions:
+/// through the collision frequency at the reference temperature) over the interval.
+double estimated_snapshots(const Case& c);
+/// The interval between field snapshots: particles.sample_interval, or half a mean free
+/// time at T_wall, lambda / <|v|> with <|v|> = sqrt(pi T_wall / 2).
+double sample_interval(const Case& c);
+/// Collision frequency of one disk, 2 sqrt(pi) n sigma sqrt(T/m), at the hottest thermal
+/// wall in use (T_wall without thermal walls: the gas keeps its initial temperature).
+double collision_frequency(const Case& c);
+
+/// Throws InputError (OutOfScope where it applies) naming the key, the value and what is
+/// accepted if `use` cannot run the case.
+void check_case_for(const Case& c, CaseUse use, const ResourceLimits& limits = ResourceLimits::of_this_machine());
+
+/// The continuum grid's least side, for continuum.model = "r13" (its wall conditions read
+/// the cells at depths 1 to 3, which must not reach the far wall) or not. Throws InputError.
+void check_continuum_grid(bool r13, const std::array<WallKind, 2>& walls, int nx, int ny);
+/// A steady flow needs an energy source: a pair of thermal walls. Throws OutOfScope.
+void check_flow_energy_source(std::string_view source, const std::array<WallKind, 2>& walls);
+
+/// One use's verdict on a case: accepted (refusal empty), refused, or out of its scope.
+struct CaseVerdict {
+  CaseUse use;
+  std::string refusal;
+  bool out_of_scope = false;
+};
+/// What `zerog check` does after loading: every use's rules. Throws InputError listing
+/// the commands that refuse the case and why, unless every refusal is one of scope.
+std::vector<CaseVerdict> check_case(const Case& c, const ResourceLimits& limits = ResourceLimits::of_this_machine());
 
 }  // namespace zerog

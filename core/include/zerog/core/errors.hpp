@@ -16,4 +16,12 @@ class RuntimeFailure : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// A checkpoint or sampler state that fails its checksum or its validation on load (a full
+/// disk, an interrupted copy, an edit). The run cannot resume from it but can restart from
+/// its beginning: onset and sweep do so for their points; a single run exits with 1.
+class DamagedCheckpoint : public RuntimeFailure {
+ public:
+  using RuntimeFailure::RuntimeFailure;
+};
+
 }  // namespace zerog

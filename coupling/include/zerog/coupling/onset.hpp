@@ -75,8 +75,16 @@ struct OnsetPlan {
 Case onset_point_case(const OnsetPlan& plan, double alpha_w);
 std::filesystem::path onset_point_folder(const std::filesystem::path& out, double alpha_w);
 
+/// Makes `out` hold only points of this plan, before any runs (on one rank): a point folder
+/// made for another case (its record, summary, failure or replicas against the point's
+/// resolved case) is refused with InputError naming the points and what differs or, with
+/// `rerun_changed`, cleared; a point combined from another number of replicas is recombined.
+/// Then each point folder gets its record (point.json).
+void reconcile_onset_points(const OnsetPlan& plan, const std::filesystem::path& out, bool rerun_changed);
+
 /// Runs this rank's share of every point's replicas (replica r of point k on rank
-/// (k * replicas + r) % ranks); finished replicas are kept, killed ones resume.
+/// (k * replicas + r) % ranks); finished replicas are kept, killed ones resume, and a damaged
+/// checkpoint restarts this rank's unfinished replicas of that point (with a message).
 void run_onset_points(const OnsetPlan& plan, const std::filesystem::path& out, bool overwrite, int rank, int ranks,
                       bool progress);
 

@@ -66,7 +66,14 @@ SweepPlan load_sweep(const std::filesystem::path& file);
 /// The case of one point: the base case with the sweep's and the point's overrides.
 Case point_case(const SweepPlan& plan, const SweepPoint& point);
 
-/// Runs the points with index % ranks == rank that are not finished.
+/// Makes `out` hold only points of this plan, before any runs (on one rank): a point folder
+/// made for another case (its record, summary or failure against the point's resolved case)
+/// is refused with InputError naming the points and what differs or, with `rerun_changed`,
+/// cleared. Then each point folder gets its record (point.json).
+void reconcile_sweep_points(const SweepPlan& plan, const std::filesystem::path& out, bool rerun_changed);
+
+/// Runs the points with index % ranks == rank that are not finished; a damaged checkpoint
+/// restarts its point (with a message).
 void run_sweep_points(const SweepPlan& plan, const std::filesystem::path& out, int rank, int ranks, bool progress);
 
 /// Reads every point's summary and applies the onset criterion (all points must be done).

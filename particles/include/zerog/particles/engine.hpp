@@ -116,7 +116,10 @@ class Engine {
   /// Bytes the engine holds (disks, cells, queue).
   std::size_t memory_bytes() const;
 
-  /// Exact state: a run loaded from it continues bit for bit as the saved one would.
+  /// Exact state: a run loaded from it continues bit for bit as the saved one would. `load`
+  /// validates what it reads (counts, grid, disks inside their cells and the box, speeds a
+  /// case can reach, no overlaps, plans on contact and on cell edges, tallies that add up)
+  /// and throws DamagedCheckpoint on the first fault, leaving the engine unusable.
   void save(std::ostream& out) const;
   void load(std::istream& in);
 
@@ -192,6 +195,8 @@ class Engine {
   };
 
   void place_disks();
+  /// After load: DamagedCheckpoint unless the state is one the dynamics can reach.
+  void check_loaded_state() const;
   using CellCoordinates = std::array<int, kDim>;
   struct Grid {
     int cells_per_side = 1;

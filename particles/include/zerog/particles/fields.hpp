@@ -11,6 +11,7 @@
 // parity), beside the raw ones.
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <iosfwd>
 #include <vector>
 
@@ -52,15 +53,20 @@ class FieldSampler {
   void add(const std::vector<Vec>& positions, const std::vector<Vec>& velocities);
 
   int snapshots() const { return snapshots_; }
-  FieldResult finish(double interval, const nlohmann::json& parameters) const;
+  /// `poll`, if given, is called before each estimate and may throw to abandon the work
+  /// (run_simulation stops there on a signal).
+  FieldResult finish(double interval, const nlohmann::json& parameters, const std::function<void()>& poll = {}) const;
   /// Fields of independent runs of one case (replicas, each sampled at `interval`): every
   /// run is cut into its own blocks as `finish` does, and the jackknife runs over the
   /// blocks of all; steady and reliable only if every run is.
   static FieldResult finish(const std::vector<const FieldSampler*>& runs, double interval,
-                            const nlohmann::json& parameters);
+                            const nlohmann::json& parameters, const std::function<void()>& poll = {});
 
   void save(std::ostream& out) const;
-  void load(std::istream& in);
+  /// Reads what `save` wrote for a sampler of the same grid whose snapshots each counted
+  /// `disks` disks; validates every count, length and sum against those and throws
+  /// DamagedCheckpoint on the first fault (nothing allocated beyond what the stream holds).
+  void load(std::istream& in, std::int64_t disks);
 
  private:
   struct RunBlocks {
