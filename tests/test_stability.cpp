@@ -105,7 +105,7 @@ TEST(Stability, HomogeneousCoolingShearModeGrowthRate) {
   // In the scaled variables: s = zeta*/2 - eta* k^2, unstable for L > 2 pi lambda sqrt(2 eta*/zeta*).
   const auto k = transport_coefficients(0.9);
   const double critical = 2 * pi * std::sqrt(2 * k.eta / k.zeta);
-  EXPECT_NEAR(critical, 29.3, 0.05);  // physics reference section 5
+  EXPECT_NEAR(critical, 29.3, 0.05);  // docs/physics.md section 5
   for (double size : {0.8 * critical, 1.25 * critical}) {
     const auto c = make_case("periodic", "periodic", 0.9, 1.0, size);
     const auto p = internal(c);
