@@ -2,6 +2,7 @@
 #include <fstream>
 
 #include <gtest/gtest.h>
+#include <hdf5.h>
 
 #include "zerog/core/errors.hpp"
 #include "zerog/core/field_file.hpp"
@@ -61,6 +62,30 @@ TEST(FieldFile, FailedWriteLeavesNoFile) {
   bad.fields[1].value.pop_back();
   EXPECT_THROW(zerog::write_field_file(folder / "fields.h5", bad), zerog::InputError);
   EXPECT_TRUE(fs::is_empty(folder));
+}
+
+TEST(FieldFile, ADamagedDatasetSizeIsRefusedBeforeAnythingIsAllocated) {
+  // A field of 2^40 values (chunked, never written: the file stays small) where the grid
+  // has 6: refused from the stated size, not after allocating 8 TB.
+  const auto folder = fresh_folder("huge");
+  zerog::write_field_file(folder / "fields.h5", example());
+  const hid_t file = H5Fopen((folder / "fields.h5").c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  ASSERT_GE(file, 0);
+  ASSERT_GE(H5Ldelete(file, "/fields/n", H5P_DEFAULT), 0);
+  const hsize_t size = hsize_t{1} << 40, chunk = 1024;
+  const hid_t space = H5Screate_simple(1, &size, nullptr);
+  const hid_t layout = H5Pcreate(H5P_DATASET_CREATE);
+  H5Pset_chunk(layout, 1, &chunk);
+  const hid_t set = H5Dcreate2(file, "/fields/n", H5T_NATIVE_DOUBLE, space, H5P_DEFAULT, layout, H5P_DEFAULT);
+  ASSERT_GE(set, 0);
+  H5Dclose(set), H5Pclose(layout), H5Sclose(space), H5Fclose(file);
+  try {
+    zerog::read_field_file(folder / "fields.h5");
+    ADD_FAILURE() << "a field of 2^40 values on a 3 x 2 grid was read";
+  } catch (const zerog::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("'n' has 1099511627776 values where 6 are expected"), std::string::npos)
+        << e.what();
+  }
 }
 
 TEST(AtomicWrite, InterruptedWriteLeavesOldContentAndNoPartialFile) {

@@ -102,10 +102,17 @@ void write_dataset(hid_t parent, const std::string& name, const std::vector<doub
         "write dataset " + name);
 }
 
-std::vector<double> read_dataset(hid_t parent, const std::string& name) {
+/// The dataset's values; RuntimeFailure before allocating if it holds other than `expected`
+/// (or, with expected = 0, more than `most`) values: a damaged size allocates nothing.
+std::vector<double> read_dataset(hid_t parent, const std::string& name, std::size_t expected, std::size_t most = 0) {
   Handle set(H5Dopen2(parent, name.c_str(), H5P_DEFAULT), H5Dclose, "open dataset " + name);
   Handle space(H5Dget_space(set), H5Sclose, "read the space of " + name);
-  std::vector<double> data(static_cast<std::size_t>(H5Sget_simple_extent_npoints(space)));
+  const hssize_t points = H5Sget_simple_extent_npoints(space);
+  if (points < 0 || (expected > 0 && static_cast<std::size_t>(points) != expected) ||
+      (expected == 0 && static_cast<std::size_t>(points) > most))
+    throw RuntimeFailure(fmt::format("'{}' has {} values where {} are expected", name, points,
+                                     expected > 0 ? std::to_string(expected) : fmt::format("at most {}", most)));
+  std::vector<double> data(static_cast<std::size_t>(points));
   check(H5Dread(set, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()),
         "read dataset " + name);
   return data;
@@ -291,8 +298,9 @@ FieldSet read_field_file_contents(const fs::path& path) {
   } catch (const nlohmann::json::exception& e) {
     throw RuntimeFailure(fmt::format("its 'parameters' attribute is not JSON: {}", e.what()));
   }
-  const auto x = read_dataset(file, "/grid/x_sigma");
-  const auto y = read_dataset(file, "/grid/y_sigma");
+  constexpr std::size_t kMostCells = 65536;  // a side
+  const auto x = read_dataset(file, "/grid/x_sigma", 0, kMostCells);
+  const auto y = read_dataset(file, "/grid/y_sigma", 0, kMostCells);
   auto read_double = [&](const char* name) {
     Handle a(H5Aopen(file, name, H5P_DEFAULT), H5Aclose, std::string("open attribute ") + name);
     double v = 0;
@@ -302,7 +310,7 @@ FieldSet read_field_file_contents(const fs::path& path) {
   set.grid = {static_cast<int>(x.size()), static_cast<int>(y.size()), read_double("grid.Lx_sigma"),
               read_double("grid.Ly_sigma"), read_double("grid.lambda_sigma")};
   const auto& g = set.grid;
-  if (x.empty() || y.empty() || x.size() > 65536 || y.size() > 65536 || !(g.Lx_sigma > 0) || !(g.Ly_sigma > 0) ||
+  if (x.empty() || y.empty() || !(g.Lx_sigma > 0) || !(g.Ly_sigma > 0) ||
       !(g.lambda_sigma > 0) || !std::isfinite(g.Lx_sigma + g.Ly_sigma + g.lambda_sigma))
     throw RuntimeFailure(fmt::format("its grid ({} x {} cells, {} x {} sigma, lambda {} sigma) is not a grid", x.size(),
                                      y.size(), g.Lx_sigma, g.Ly_sigma, g.lambda_sigma));
@@ -317,16 +325,13 @@ FieldSet read_field_file_contents(const fs::path& path) {
   }
   for (const auto& name : names) {
     if (name.size() > 4 && name.ends_with("_err")) continue;
-    Field f{name, "", read_dataset(fields, name), {}};
+    Field f{name, "", read_dataset(fields, name, g.cells()), {}};
     {
       Handle d(H5Dopen2(fields, name.c_str(), H5P_DEFAULT), H5Dclose, "open " + name);
       f.unit = read_string_attribute(d, "unit");
     }
     if (std::find(names.begin(), names.end(), name + "_err") != names.end())
-      f.error = read_dataset(fields, name + "_err");
-    if (f.value.size() != g.cells() || (!f.error.empty() && f.error.size() != g.cells()))
-      throw RuntimeFailure(fmt::format("field '{}' has {} values (errors: {}) on its {} x {} grid", name, f.value.size(),
-                                       f.error.size(), g.nx, g.ny));
+      f.error = read_dataset(fields, name + "_err", g.cells());
     set.fields.push_back(std::move(f));
   }
   return set;
