@@ -80,3 +80,7 @@ if(ZEROG_WITH_CONTINUUM)
   zerog_gtest(test_validation_flow validation SOURCES test_validation_flow.cpp
               LIBS zerog_continuum zerog_particles GTest::gtest PROPERTIES RESOURCE_LOCK mpi)
 endif()
+
+# The tables of docs/*.md against their data files in docs/data (scripts/doc_tables.py).
+add_test(NAME doc_tables COMMAND python3 ${PROJECT_SOURCE_DIR}/scripts/doc_tables.py --check)
+set_tests_properties(doc_tables PROPERTIES LABELS unit)
