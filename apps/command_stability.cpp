@@ -48,13 +48,13 @@ Action add_stability(CLI::App& app) {
     const auto base = continuum::steady_state(problem, c, grid, flags->start.empty() ? nullptr : &first);
     // How well the state solves F = 0 (round-off: the base state is an exact discrete steady
     // state, and the flow is solved to the Newton tolerance): in the bulk (cells 3 or more from
-    // every wall) and everywhere.
+    // every wall) and everywhere, on the rows of the hydrodynamic fields n, u and T.
     double base_residual = 0, bulk_residual = 0;
     const auto F = continuum::flow_residual(problem, grid, base);
     for (int j = 0; j < grid.ny; ++j)
       for (int i = 0; i < grid.nx; ++i)
-        for (int field = 0; field < 4; ++field) {
-          const double r = std::abs(F[grid.index(field, i, j)]);
+        for (const auto& hydrodynamic : continuum::navier_stokes_unknowns) {
+          const double r = std::abs(F[grid.index(grid.field(hydrodynamic.name), i, j)]);
           base_residual = std::max(base_residual, r);
           if (std::min({i, j, grid.nx - 1 - i, grid.ny - 1 - j}) >= 3) bulk_residual = std::max(bulk_residual, r);
         }

@@ -33,6 +33,9 @@ using zerog::testing::constant;
 using zerog::testing::d_x;
 using zerog::testing::d_y;
 using zerog::testing::power;
+// The Navier-Stokes unknowns of a cell (flow_unknowns.hpp).
+constexpr int kN = field_of(navier_stokes_unknowns, "n"), kUx = field_of(navier_stokes_unknowns, "u_x"),
+              kUy = field_of(navier_stokes_unknowns, "u_y"), kT = field_of(navier_stokes_unknowns, "T");
 constexpr double pi = std::numbers::pi;
 
 Case flow_case(const std::string& text, std::vector<Override> set = {}) { return parse_case(text, "t", set); }
@@ -200,15 +203,15 @@ TEST_P(KineticManufactured, SecondOrderForEveryWallType) {
         const double flux =
             op.face_flux(0, (i + 1) * h, j * h, (j + 1) * h) - op.face_flux(0, i * h, j * h, (j + 1) * h) +
             op.face_flux(1, (j + 1) * h, i * h, (i + 1) * h) - op.face_flux(1, j * h, i * h, (i + 1) * h);
-        p.forcing[g.index(0, i, j)] = flux / (h * h);
+        p.forcing[g.index(kN, i, j)] = flux / (h * h);
         const bool x_wall_face = !exact.periodic_x && i == 0, y_wall_face = j == 0;
-        if (!x_wall_face) p.forcing[g.index(1, i, j)] = -op.momentum_x(i * h, yc);
-        if (!y_wall_face) p.forcing[g.index(2, i, j)] = -op.momentum_y(xc, j * h);
-        p.forcing[g.index(3, i, j)] = -op.energy(xc, yc);
-        start[g.index(0, i, j)] = exact.n(xc, yc).v, start[g.index(3, i, j)] = exact.T(xc, yc).v;
-        start[g.index(1, i, j)] = x_wall_face ? 0.0 : exact.u(i * h, yc).v;
-        start[g.index(2, i, j)] = y_wall_face ? 0.0 : exact.v(xc, j * h).v;
-        mean += start[g.index(0, i, j)] / (cells * cells);
+        if (!x_wall_face) p.forcing[g.index(kUx, i, j)] = -op.momentum_x(i * h, yc);
+        if (!y_wall_face) p.forcing[g.index(kUy, i, j)] = -op.momentum_y(xc, j * h);
+        p.forcing[g.index(kT, i, j)] = -op.energy(xc, yc);
+        start[g.index(kN, i, j)] = exact.n(xc, yc).v, start[g.index(kT, i, j)] = exact.T(xc, yc).v;
+        start[g.index(kUx, i, j)] = x_wall_face ? 0.0 : exact.u(i * h, yc).v;
+        start[g.index(kUy, i, j)] = y_wall_face ? 0.0 : exact.v(xc, j * h).v;
+        mean += start[g.index(kN, i, j)] / (cells * cells);
       }
     p.mean_density = mean;
     p.wall_forcing = [&op](int wall, int condition, double s) { return op.wall(wall, condition, s); };
@@ -276,27 +279,27 @@ TEST(Flow, FixedWallsReturnTheBaseStateInBothBoxes) {
     const auto p = FlowProblem::from_case(c);
     auto start = flow_base_state(FlowProblem::from_case(elastic_walls), elastic_walls, g);
     const auto wavy = zerog::testing::wavy_state(g);
-    for (std::size_t k = 1; k < g.size(); k += g.fields)
-      start[k] = 0.01 * wavy[k], start[k + 1] = 0.01 * wavy[k + 1];
-    for (int i = 0; i < g.nx; ++i) start[g.index(2, i, 0)] = 0.0;
-    for (int j = 0; j < g.ny; ++j) start[g.index(1, 0, j)] = 0.0;
+    for (std::size_t k = 0; k < g.size(); k += g.fields)
+      start[k + kUx] = 0.01 * wavy[k + kUx], start[k + kUy] = 0.01 * wavy[k + kUy];
+    for (int i = 0; i < g.nx; ++i) start[g.index(kUy, i, 0)] = 0.0;
+    for (int j = 0; j < g.ny; ++j) start[g.index(kUx, 0, j)] = 0.0;
     const auto flow = solve_flow(p, c, g, &start);
     const auto base = solve_base_state(BaseStateProblem::from_case(c), g.nx, g.ny);
     std::vector<double> expected(g.size(), 0.0);
     for (int j = 0; j < g.ny; ++j)
       for (int i = 0; i < g.nx; ++i) {
         const double T = base.T[static_cast<std::size_t>(j) * g.nx + i];
-        expected[g.index(0, i, j)] = base.P / T, expected[g.index(3, i, j)] = T;
+        expected[g.index(kN, i, j)] = base.P / T, expected[g.index(kT, i, j)] = T;
       }
     double P = 0;
-    for (std::size_t k = 0; k < g.size(); k += g.fields) P += flow.q[k] * flow.q[k + 3] / (g.nx * g.ny);
+    for (std::size_t k = 0; k < g.size(); k += g.fields) P += flow.q[k + kN] * flow.q[k + kT] / (g.nx * g.ny);
     std::printf("L = %s: %d Newton iterations; |u| %.2e %.2e, |T - T_base| %.2e, P~ %.12f against %.12f\n", L,
-                flow.newton_iterations, field_difference(g, flow.q, expected, 1),
-                field_difference(g, flow.q, expected, 2), field_difference(g, flow.q, expected, 3), P, base.P);
+                flow.newton_iterations, field_difference(g, flow.q, expected, kUx),
+                field_difference(g, flow.q, expected, kUy), field_difference(g, flow.q, expected, kT), P, base.P);
     EXPECT_GT(flow.newton_iterations, 1);
-    EXPECT_LT(field_difference(g, flow.q, expected, 1), 1e-12);
-    EXPECT_LT(field_difference(g, flow.q, expected, 2), 1e-12);
-    EXPECT_LT(field_difference(g, flow.q, expected, 3), 1e-9);
+    EXPECT_LT(field_difference(g, flow.q, expected, kUx), 1e-12);
+    EXPECT_LT(field_difference(g, flow.q, expected, kUy), 1e-12);
+    EXPECT_LT(field_difference(g, flow.q, expected, kT), 1e-9);
     EXPECT_NEAR(P, base.P, 1e-9);
   }
 }
@@ -329,7 +332,7 @@ TEST(Flow, ElasticFourierFlowHasTheDerivedTemperatureJump) {
     const auto flow = solve_flow(p, c, g);
     // The gas at the walls: psi extrapolated linearly from the first two cells (psi is linear).
     auto wall = [&](int j0, int j1) {
-      const double a = std::pow(flow.q[g.index(3, 0, j0)], 1.5), b = std::pow(flow.q[g.index(3, 0, j1)], 1.5);
+      const double a = std::pow(flow.q[g.index(kT, 0, j0)], 1.5), b = std::pow(flow.q[g.index(kT, 0, j1)], 1.5);
       return std::pow(1.5 * a - 0.5 * b, 2.0 / 3.0);
     };
     const double gb = wall(0, 1), gt = wall(n - 1, n - 2);

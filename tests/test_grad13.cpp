@@ -7,6 +7,7 @@
 // dispersion relation, the Jacobian, the manufactured solutions, and no growing short waves
 // about a state with a normal-stress difference.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <complex>
 #include <cstdio>
@@ -30,6 +31,13 @@ using namespace zerog;
 using namespace zerog::continuum;
 using complex = std::complex<double>;
 constexpr double pi = 3.14159265358979323846;
+// The 13-moment unknowns of a cell (flow_unknowns.hpp).
+constexpr int kFields = static_cast<int>(thirteen_moment_unknowns.size());
+constexpr int kN = field_of(thirteen_moment_unknowns, "n"), kUx = field_of(thirteen_moment_unknowns, "u_x"),
+              kUy = field_of(thirteen_moment_unknowns, "u_y"), kT = field_of(thirteen_moment_unknowns, "T"),
+              kSxx = field_of(thirteen_moment_unknowns, "sigma_xx"),
+              kSxy = field_of(thirteen_moment_unknowns, "sigma_xy"),
+              kQx = field_of(thirteen_moment_unknowns, "q_x"), kQy = field_of(thirteen_moment_unknowns, "q_y");
 
 Case periodic_case(double alpha, double L) {
   return parse_case("[physics]\nL_over_lambda = " + std::to_string(L) + "\nalpha = " + std::to_string(alpha) +
@@ -37,10 +45,10 @@ Case periodic_case(double alpha, double L) {
                     "t");
 }
 
-/// Positions of the fields n, u_x, u_y, T, sigma_xx, sigma_xy, q_x, q_y of cell (i, j), in
-/// cells: x at i for u_x, sigma_xy, q_x (else i + 1/2); y at j for u_y, sigma_xy, q_y.
-double x_position(int field, int i) { return (field == 1 || field == 5 || field == 6) ? i : i + 0.5; }
-double y_position(int field, int j) { return (field == 2 || field == 5 || field == 7) ? j : j + 0.5; }
+/// Positions of the fields of cell (i, j), in cells: x at i on x-faces and corners (else
+/// i + 1/2); y at j on y-faces and corners.
+double x_position(int field, int i) { return on_x_line(thirteen_moment_unknowns[field].position) ? i : i + 0.5; }
+double y_position(int field, int j) { return on_y_line(thirteen_moment_unknowns[field].position) ? j : j + 0.5; }
 
 /// The discrete operator of the uniform periodic gas on one Fourier mode along x, as the
 /// 8x8 matrix M(k) = M0 + i D(k) M1 of the fields n, u_x, u_y, T, sigma_xx, sigma_xy, q_x, q_y
@@ -51,16 +59,16 @@ struct FourierOperator {
 };
 
 FourierOperator fourier_operator(const FlowProblem& p, int nx) {
-  const FlowGrid g{nx, 4, 8};
+  const FlowGrid g{nx, 4, thirteen_moment_unknowns};
   const double h = p.Lx / nx, k = 2 * pi / p.Lx, D = 2 / h * std::sin(k * h / 2);
   std::vector<double> uniform(g.size(), 0.0);
-  for (std::size_t c = 0; c < g.size(); c += 8) uniform[c] = uniform[c + 3] = 1.0;
+  for (std::size_t c = 0; c < g.size(); c += kFields) uniform[c + kN] = uniform[c + kT] = 1.0;
   const auto entries = flow_jacobian(p, g, uniform);
-  Eigen::MatrixXcd Mk = Eigen::MatrixXcd::Zero(8, 8), M0 = Eigen::MatrixXcd::Zero(8, 8);
+  Eigen::MatrixXcd Mk = Eigen::MatrixXcd::Zero(kFields, kFields), M0 = Eigen::MatrixXcd::Zero(kFields, kFields);
   for (const auto& e : entries) {
-    const int rf = static_cast<int>(e.row % 8), cell = static_cast<int>(e.row / 8);
+    const int rf = static_cast<int>(e.row % kFields), cell = static_cast<int>(e.row / kFields);
     if (cell != 0) continue;  // the rows of cell (0, 0)
-    const int cf = static_cast<int>(e.column % 8), ci = static_cast<int>(e.column / 8) % nx;
+    const int cf = static_cast<int>(e.column % kFields), ci = static_cast<int>(e.column / kFields) % nx;
     const double dx = (x_position(cf, ci) - x_position(rf, 0)) * h;
     Mk(rf, cf) += e.value * std::exp(complex(0, k * dx));
     M0(rf, cf) += e.value;
@@ -85,7 +93,7 @@ TEST(Grad13, ChapmanEnskogLimitReturnsTheNavierStokesTransportCoefficients) {
     p.moment_damping = 0.0;  // a discretisation term, not the model's
     const auto op = fourier_operator(p, 8);
     EXPECT_LT(op.real_part_left, 1e-12);
-    const int hydro[4] = {0, 1, 2, 3}, fast[4] = {4, 5, 6, 7};
+    const int hydro[4] = {kN, kUx, kUy, kT}, fast[4] = {kSxx, kSxy, kQx, kQy};
     Eigen::Matrix4d H0, M1wh;
     for (int a = 0; a < 4; ++a)
       for (int b = 0; b < 4; ++b) {
@@ -100,6 +108,7 @@ TEST(Grad13, ChapmanEnskogLimitReturnsTheNavierStokesTransportCoefficients) {
     for (int a = 0; a < 4; ++a)
       S.row(a) = M1wh.row(a) * (H0 - op.M0(fast[a], fast[a]) * Eigen::Matrix4d::Identity()).inverse();
     const auto k = transport_coefficients(alpha);
+    // S(a, b): fast[a] against hydro[b].
     const double eta = -S(1, 2), kappa = -S(2, 3) / 4, mu = -S(2, 0) / 4, eta_xx = -S(0, 1);
     std::printf("alpha = %.2f: eta* %.15f (%.15f), kappa* %.15f (%.15f), mu* %.15f (%.15f)\n", alpha, eta, k.eta, kappa,
                 k.kappa, mu, k.mu);
@@ -119,20 +128,20 @@ TEST(Grad13, HomogeneousCoolingStateRelaxationRates) {
     auto p = FlowProblem::from_case(periodic_case(alpha, 10.0));
     p.rate_unit = 1.0;
     const auto k = transport_coefficients(alpha);
-    const FlowGrid g{6, 6, 8};
+    const FlowGrid g{6, 6, thirteen_moment_unknowns};
     std::vector<double> uniform(g.size(), 0.0);
-    for (std::size_t c = 0; c < g.size(); c += 8) uniform[c] = uniform[c + 3] = 1.0;
+    for (std::size_t c = 0; c < g.size(); c += kFields) uniform[c + kN] = uniform[c + kT] = 1.0;
     const auto F = flow_residual(p, g, uniform);
     EXPECT_LT(*std::max_element(F.begin(), F.end(), [](double a, double b) { return std::abs(a) < std::abs(b); }),
               1e-15);
     const auto op = fourier_operator(p, 8);
-    EXPECT_NEAR(op.M0(3, 3), -k.zeta / 2, 1e-15);
-    EXPECT_NEAR(op.M0(1, 1), k.zeta / 2, 1e-15);
-    EXPECT_NEAR(op.M0(2, 2), k.zeta / 2, 1e-15);
-    EXPECT_NEAR(op.M0(4, 4), k.zeta - k.nu_eta, 1e-15);
-    EXPECT_NEAR(op.M0(5, 5), k.zeta - k.nu_eta, 1e-15);
-    EXPECT_NEAR(op.M0(6, 6), 1.5 * k.zeta - k.nu_kappa, 1e-15);
-    EXPECT_NEAR(op.M0(7, 7), 1.5 * k.zeta - k.nu_kappa, 1e-15);
+    EXPECT_NEAR(op.M0(kT, kT), -k.zeta / 2, 1e-15);
+    EXPECT_NEAR(op.M0(kUx, kUx), k.zeta / 2, 1e-15);
+    EXPECT_NEAR(op.M0(kUy, kUy), k.zeta / 2, 1e-15);
+    EXPECT_NEAR(op.M0(kSxx, kSxx), k.zeta - k.nu_eta, 1e-15);
+    EXPECT_NEAR(op.M0(kSxy, kSxy), k.zeta - k.nu_eta, 1e-15);
+    EXPECT_NEAR(op.M0(kQx, kQx), 1.5 * k.zeta - k.nu_kappa, 1e-15);
+    EXPECT_NEAR(op.M0(kQy, kQy), 1.5 * k.zeta - k.nu_kappa, 1e-15);
   }
 }
 
@@ -209,7 +218,7 @@ void expect_thirteen_moment_waves(const std::string& model) {
   for (int n : {12, 24, 48}) {
     // Waves along x: 4 cells across y carry them exactly and keep the spectrum near zero
     // small enough to reach the sound pair.
-    const FlowGrid g{n, 4, 8};
+    const FlowGrid g{n, 4, thirteen_moment_unknowns};
     const auto spectrum = solve_stability(p, g, flow_base_state(p, c, g), modes);
     for (std::size_t m = 0; m < exact.size(); ++m) errors[m].push_back(distance_to_spectrum(spectrum, exact[m]));
   }
@@ -300,11 +309,12 @@ TEST(Grad13, JacobianMatchesFiniteDifferences) {
                              "\n[walls]\nx = \"" + x + "\"\ny = \"" + y +
                              "\"\n[continuum]\nmodel = \"" + model + "\"\nwalls = \"kinetic\"\n";
     const auto p = FlowProblem::from_case(parse_case(text, "t"));
-    const FlowGrid g = model == "r13" ? FlowGrid{7, 6, 8} : FlowGrid{5, 4, 8};  // R13: 6 cells a side at least
+    const FlowGrid g = p.grid(model == "r13" ? std::array{7, 6} : std::array{5, 4});  // R13: 6 cells a side at least
     std::vector<double> q(g.size());
     for (std::size_t c = 0; c < q.size(); ++c) {
       const double w = 0.2 * std::sin(0.37 * c + 0.2);
-      q[c] = c % 8 == 0 ? 1.0 + w : c % 8 == 3 ? 0.8 + w : c % 8 < 3 ? 0.3 * w : 0.1 * w;
+      const int field = static_cast<int>(c % kFields);
+      q[c] = field == kN ? 1.0 + w : field == kT ? 0.8 + w : field == kUx || field == kUy ? 0.3 * w : 0.1 * w;
     }
     EXPECT_LT(flow_jacobian_error(p, g, q), 1e-7) << model << " " << x << " " << y;
   }
@@ -326,12 +336,12 @@ TEST(Grad13, ElasticFourierFlowHasTheKineticJumpAndNoNormalStress) {
     const auto g = p.grid({4, n});
     const auto flow = solve_flow(p, c, g);
     auto wall = [&](int j0, int j1) {
-      const double a = std::pow(flow.q[g.index(3, 0, j0)], 1.5), b = std::pow(flow.q[g.index(3, 0, j1)], 1.5);
+      const double a = std::pow(flow.q[g.index(kT, 0, j0)], 1.5), b = std::pow(flow.q[g.index(kT, 0, j1)], 1.5);
       return std::pow(1.5 * a - 0.5 * b, 2.0 / 3.0);
     };
     errors.push_back(std::max(std::abs(wall(0, 1) - exact[0]), std::abs(wall(n - 1, n - 2) - exact[1])));
     double sigma = 0;
-    for (int j = 0; j < n; ++j) sigma = std::max(sigma, std::abs(flow.q[g.index(4, 0, j)]));
+    for (int j = 0; j < n; ++j) sigma = std::max(sigma, std::abs(flow.q[g.index(kSxx, 0, j)]));
     EXPECT_LT(sigma, 1e-12);
     std::printf("%d cells: wall-gas error %.3e, max |sigma_xx| %.1e\n", n, errors.back(), sigma);
   }
@@ -526,7 +536,7 @@ ManufacturedErrors manufactured_errors(const ManufacturedCase& mc, const std::st
   auto& [worst, rms, far, far_rms] = errors;
   for (int cells : {16, 32, 64}) {
     FlowProblem p = base;
-    const FlowGrid g{cells, cells, 8};
+    const FlowGrid g{cells, cells, thirteen_moment_unknowns};
     const double h = p.Lx / cells;
     const Continuum13 op{p, exact};
     p.forcing.assign(g.size(), 0.0);
@@ -538,23 +548,23 @@ ManufacturedErrors manufactured_errors(const ManufacturedCase& mc, const std::st
         const bool x_wall = !exact.periodic_x && i == 0, y_wall = !exact.periodic_y && j == 0;
         const double flux = op.face_flux(0, (i + 1) * h, yf, yf + h) - op.face_flux(0, xf, yf, yf + h) +
                             op.face_flux(1, yf + h, xf, xf + h) - op.face_flux(1, yf, xf, xf + h);
-        p.forcing[g.index(0, i, j)] = flux / (h * h);
-        if (!x_wall) p.forcing[g.index(1, i, j)] = -op.momentum_x(xf, yc);
-        if (!y_wall) p.forcing[g.index(2, i, j)] = -op.momentum_y(xc, yf);
-        p.forcing[g.index(3, i, j)] = -op.energy(xc, yc);
-        p.forcing[g.index(4, i, j)] = -op.stress_xx(xc, yc);
-        if (!x_wall && !y_wall) p.forcing[g.index(5, i, j)] = -op.stress_xy(xf, yf);
-        if (!x_wall) p.forcing[g.index(6, i, j)] = -op.heat_x(xf, yc);
-        if (!y_wall) p.forcing[g.index(7, i, j)] = -op.heat_y(xc, yf);
+        p.forcing[g.index(kN, i, j)] = flux / (h * h);
+        if (!x_wall) p.forcing[g.index(kUx, i, j)] = -op.momentum_x(xf, yc);
+        if (!y_wall) p.forcing[g.index(kUy, i, j)] = -op.momentum_y(xc, yf);
+        p.forcing[g.index(kT, i, j)] = -op.energy(xc, yc);
+        p.forcing[g.index(kSxx, i, j)] = -op.stress_xx(xc, yc);
+        if (!x_wall && !y_wall) p.forcing[g.index(kSxy, i, j)] = -op.stress_xy(xf, yf);
+        if (!x_wall) p.forcing[g.index(kQx, i, j)] = -op.heat_x(xf, yc);
+        if (!y_wall) p.forcing[g.index(kQy, i, j)] = -op.heat_y(xc, yf);
         const auto centre = op.at(xc, yc);
-        start[g.index(0, i, j)] = centre.n.v;
-        start[g.index(3, i, j)] = centre.T.v;
-        start[g.index(4, i, j)] = centre.sxx.v;
-        start[g.index(1, i, j)] = x_wall ? 0.0 : exact.u(xf, yc).v;
-        start[g.index(2, i, j)] = y_wall ? 0.0 : exact.v(xc, yf).v;
-        start[g.index(5, i, j)] = op.sxy(xf, yf).v;
-        start[g.index(6, i, j)] = op.qx(xf, yc).v;
-        start[g.index(7, i, j)] = op.qy(xc, yf).v;
+        start[g.index(kN, i, j)] = centre.n.v;
+        start[g.index(kT, i, j)] = centre.T.v;
+        start[g.index(kSxx, i, j)] = centre.sxx.v;
+        start[g.index(kUx, i, j)] = x_wall ? 0.0 : exact.u(xf, yc).v;
+        start[g.index(kUy, i, j)] = y_wall ? 0.0 : exact.v(xc, yf).v;
+        start[g.index(kSxy, i, j)] = op.sxy(xf, yf).v;
+        start[g.index(kQx, i, j)] = op.qx(xf, yc).v;
+        start[g.index(kQy, i, j)] = op.qy(xc, yf).v;
         mean += centre.n.v / (cells * cells);
       }
     p.mean_density = mean;
@@ -569,7 +579,7 @@ ManufacturedErrors manufactured_errors(const ManufacturedCase& mc, const std::st
     double away = 0, away_squares = 0;  // away from the box's corners: more than L/8 from both walls of one
     std::size_t away_count = 0;
     for (std::size_t k = 0; k < g.size(); ++k) {
-      const int ci = static_cast<int>(k / 8) % cells, cj = static_cast<int>(k / 8) / cells;
+      const int ci = static_cast<int>(k / kFields) % cells, cj = static_cast<int>(k / kFields) / cells;
       const bool corner = std::min(ci, cells - ci) < cells / 8 && std::min(cj, cells - cj) < cells / 8;
       if (corner && !exact.periodic_x) continue;
       const double e = std::abs(solution.q[k] - start[k]);
@@ -627,15 +637,15 @@ INSTANTIATE_TEST_SUITE_P(Walls, R13Manufactured, ::testing::ValuesIn(zerog::test
 /// normal-stress difference (and a heat flux q_y), over the Fourier modes (kx, ky) of a periodic grid with
 /// |k| h > k_least h (the rows of cell (0, 0); the mass matrix is the identity at n = 1).
 double largest_growth(const FlowProblem& p, int cells, double T0, double sigma_xx, double q_y, double k_least) {
-  const FlowGrid g{cells, cells, 8};
+  const FlowGrid g{cells, cells, thirteen_moment_unknowns};
   const double h = p.Lx / cells;
   std::vector<double> state(g.size(), 0.0);
   for (int j = 0; j < cells; ++j)
     for (int i = 0; i < cells; ++i) {
-      state[g.index(0, i, j)] = 1.0;
-      state[g.index(3, i, j)] = T0;
-      state[g.index(4, i, j)] = sigma_xx;
-      state[g.index(7, i, j)] = q_y;
+      state[g.index(kN, i, j)] = 1.0;
+      state[g.index(kT, i, j)] = T0;
+      state[g.index(kSxx, i, j)] = sigma_xx;
+      state[g.index(kQy, i, j)] = q_y;
     }
   const auto entries = flow_jacobian(p, g, state);
   double largest = -1e300;
@@ -643,11 +653,11 @@ double largest_growth(const FlowProblem& p, int cells, double T0, double sigma_x
     for (int my = 0; my <= cells / 2; ++my) {
       const double kx = 2 * pi * mx / p.Lx, ky = 2 * pi * my / p.Ly;
       if (std::hypot(kx, ky) <= k_least) continue;
-      Eigen::MatrixXcd M = Eigen::MatrixXcd::Zero(8, 8);
+      Eigen::MatrixXcd M = Eigen::MatrixXcd::Zero(kFields, kFields);
       for (const auto& e : entries) {
-        if (e.row / 8 != 0) continue;
-        const int rf = static_cast<int>(e.row % 8), cf = static_cast<int>(e.column % 8);
-        const int cell = static_cast<int>(e.column / 8), ci = cell % cells, cj = cell / cells;
+        if (e.row / kFields != 0) continue;
+        const int rf = static_cast<int>(e.row % kFields), cf = static_cast<int>(e.column % kFields);
+        const int cell = static_cast<int>(e.column / kFields), ci = cell % cells, cj = cell / cells;
         const double dx = (x_position(cf, ci) - x_position(rf, 0)) * h;
         const double dy = (y_position(cf, cj) - y_position(rf, 0)) * h;
         M(rf, cf) += e.value * std::exp(complex(0, kx * dx + ky * dy));

@@ -90,13 +90,15 @@ TEST(Stability, PeriodicElasticGasHasTheNavierStokesDispersionRelation) {
 double shear_rate(const Spectrum& s) {
   double best = -1e300;
   for (const auto& m : s.modes) {
+    constexpr int n = field_of(navier_stokes_unknowns, "n"), u_x = field_of(navier_stokes_unknowns, "u_x"),
+                  u_y = field_of(navier_stokes_unknowns, "u_y"), T = field_of(navier_stokes_unknowns, "T");
     double thermo = 0, flow = 0, mean = 0;
-    for (std::size_t c = 0; c < m.real[0].size(); ++c) {
-      thermo = std::max({thermo, std::abs(m.real[0][c]), std::abs(m.real[3][c])});
-      flow = std::max({flow, std::abs(m.real[1][c]), std::abs(m.real[2][c])});
-      mean += m.real[1][c] + m.real[2][c];
+    for (std::size_t c = 0; c < m.real[n].size(); ++c) {
+      thermo = std::max({thermo, std::abs(m.real[n][c]), std::abs(m.real[T][c])});
+      flow = std::max({flow, std::abs(m.real[u_x][c]), std::abs(m.real[u_y][c])});
+      mean += m.real[u_x][c] + m.real[u_y][c];
     }
-    if (m.im == 0 && thermo < 1e-8 * flow && std::abs(mean) < 1e-8 * flow * m.real[0].size()) best = std::max(best, m.re);
+    if (m.im == 0 && thermo < 1e-8 * flow && std::abs(mean) < 1e-8 * flow * m.real[n].size()) best = std::max(best, m.re);
   }
   return best;
 }
@@ -227,6 +229,27 @@ TEST(Stability, LeadingEigenvalueConvergesInAGranularBox) {
   const double order = leading_order(make_case("inelastic", "thermal", 0.9, 0.6, 15.0), 8, false);
   EXPECT_GT(order, 1.7);
   EXPECT_LT(order, 2.3);
+}
+
+TEST(Stability, SpectrumFileHoldsTheBaseStateOfEveryModel) {
+  // The base n and T of stability.h5, read by name from any model's unknowns (a 13-moment
+  // grid once gave sigma values for T, read as if it had four fields a cell).
+  auto c = make_case("inelastic", "thermal", 0.9, 0.6, 3.0);
+  c.continuum.walls = ContinuumWalls::kinetic;
+  for (const char* model : {"navier-stokes", "grad13"}) {
+    c.continuum.model = model;
+    const auto p = FlowProblem::from_case(c);
+    const auto g = p.grid({4, 4});
+    std::vector<double> base(g.size());
+    for (std::size_t k = 0; k < base.size(); ++k) base[k] = 1.0 + static_cast<double>(k);  // each entry its own value
+    const auto set = spectrum_fields(Spectrum{}, c, g, base, 0);
+    for (int j = 0; j < g.ny; ++j)
+      for (int i = 0; i < g.nx; ++i) {
+        const std::size_t cell = static_cast<std::size_t>(j) * g.nx + i;
+        EXPECT_EQ(set.find("T")->value[cell], base[g.index(g.field("T"), i, j)]) << model;
+        EXPECT_EQ(set.find("n")->value[cell], base[g.index(g.field("n"), i, j)] * c.derived.number_density) << model;
+      }
+  }
 }
 
 }  // namespace

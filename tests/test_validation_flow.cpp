@@ -88,7 +88,8 @@ TEST(FourierFlow, KineticWallJumpAndNormalStressAgainstTheParticles) {
     const auto g = problem.grid({4, 128});
     const auto flow = continuum::solve_flow(problem, cm, g);
     std::vector<double> y, Tc;
-    for (int j = 0; j < g.ny; ++j) y.push_back((j + 0.5) * problem.Ly / g.ny), Tc.push_back(flow.q[g.index(3, 0, j)]);
+    for (int j = 0; j < g.ny; ++j)
+      y.push_back((j + 0.5) * problem.Ly / g.ny), Tc.push_back(flow.q[g.index(g.field("T"), 0, j)]);
     const auto continuum = extrapolate(y, Tc, {}, problem.Ly);
     const double jumps[2][2] = {{particle.bottom - 1.6, particle.top - 0.6},
                                 {continuum.bottom - 1.6, continuum.top - 0.6}};
@@ -110,8 +111,8 @@ TEST(FourierFlow, KineticWallJumpAndNormalStressAgainstTheParticles) {
     // standard errors. (P_yy - P_xx)/p = -2 sigma_xx / (n T) over the middle half.
     double model_difference = 0;
     for (int j = 32; j < 96; ++j) {
-      const auto at = [&](int field) { return flow.q[g.index(field, 0, j)]; };
-      model_difference += -2 * at(4) / (at(0) * at(3)) / 64;
+      const auto at = [&](const char* name) { return flow.q[g.index(g.field(name), 0, j)]; };
+      model_difference += -2 * at("sigma_xx") / (at("n") * at("T")) / 64;
     }
     std::printf("(P_yy - P_xx)/p in the bulk: particles %+.4f +- %.4f, %s %+.2e\n", difference, difference_err,
                 model, model_difference);

@@ -10,13 +10,11 @@ namespace zerog::testing {
 
 inline std::vector<double> wavy_state(const continuum::FlowGrid& g) {
   std::vector<double> q(g.size());
+  const int n = g.field("n"), T = g.field("T");
   for (std::size_t k = 0; k < q.size(); ++k) {
     const double w = std::sin(0.37 * k + 0.2) * 0.2;
-    switch (k % g.fields) {
-      case 0: q[k] = 1.0 + w; break;
-      case 3: q[k] = 0.8 + w; break;
-      default: q[k] = 0.3 * w;
-    }
+    const int field = static_cast<int>(k % g.fields);
+    q[k] = field == n ? 1.0 + w : field == T ? 0.8 + w : 0.3 * w;
   }
   return q;
 }

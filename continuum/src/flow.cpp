@@ -23,12 +23,13 @@ void check(PetscErrorCode code, const char* what) { check_petsc(code, what); }
 /// (the mass rows sum to zero, so one of them is redundant): mean(n) - mean_density = 0.
 class SteadySolver {
  public:
-  SteadySolver(const FlowProblem& p, const FlowGrid& g, const std::vector<double>& q) : p_(p), g_(g) {
+  SteadySolver(const FlowProblem& p, const FlowGrid& g, const std::vector<double>& q)
+      : p_(p), g_(g), density_(g.field("n")), temperature_(g.field("T")) {
     sparsity_ = flow_sparsity(p, g, q);
     if (sparsity_.start == 0 && sparsity_.end > 0) {  // the particle-number row reads every density
       auto& row = sparsity_.columns.front();
       row.clear();
-      for (std::size_t c = 0; c < g.size(); c += g.fields) row.push_back(static_cast<PetscInt>(c));
+      for (std::size_t c = 0; c < g.size(); c += g.fields) row.push_back(static_cast<PetscInt>(c + density_));
     }
     J_ = preallocated_matrix(sparsity_, static_cast<PetscInt>(g.size()));
     check(MatCreateVecs(J_, &x_, &f_), "MatCreateVecs");
@@ -94,13 +95,13 @@ class SteadySolver {
   }
   bool physical(const std::vector<double>& q) const {
     for (std::size_t c = 0; c < q.size(); c += g_.fields)
-      if (!(q[c] > 0.0 && q[c + 3] > 0.0)) return false;
+      if (!(q[c + density_] > 0.0 && q[c + temperature_] > 0.0)) return false;
     return true;
   }
   double row(const std::vector<double>& q, PetscInt r) const {
     if (r == 0) {
       double mean = 0;
-      for (std::size_t c = 0; c < q.size(); c += g_.fields) mean += q[c];
+      for (std::size_t c = 0; c < q.size(); c += g_.fields) mean += q[c + density_];
       return mean / (static_cast<double>(g_.nx) * g_.ny) - p_.mean_density;
     }
     auto read = [&](std::size_t index) { return q[index]; };
@@ -142,6 +143,7 @@ class SteadySolver {
 
   FlowProblem p_;
   FlowGrid g_;
+  std::size_t density_, temperature_;  ///< the fields n and T
   Sparsity sparsity_;
   Mat J_ = nullptr;
   Vec x_ = nullptr, f_ = nullptr, all_ = nullptr;
@@ -200,7 +202,7 @@ FlowSolution solve_flow(const FlowProblem& p, const Case& c, const FlowGrid& g, 
     auto from_navier_stokes = [&](const FlowProblem& at) {
       FlowProblem ns = at;
       ns.model = FlowModel::navier_stokes;
-      const auto first = solve_flow(ns, c, {g.nx, g.ny, 4});
+      const auto first = solve_flow(ns, c, ns.grid({g.nx, g.ny}));
       solution.newton_iterations += first.newton_iterations, solution.linear_iterations += first.linear_iterations;
       solution.continuation_steps += first.continuation_steps;
       return grad13_from_navier_stokes(p, g, first.q);
@@ -254,9 +256,10 @@ std::vector<double> flow_start_from(const FlowGrid& g, const FieldSet& earlier, 
                                    source, name));
     return f->value;
   };
-  const auto &n = field("n"), &u_x = field("u_x"), &u_y = field("u_y"), &T = field("T");
-  const auto &P_xx = field("P_xx"), &P_xy = field("P_xy"), &P_yy = field("P_yy");
-  const auto &q_x = field("q_x"), &q_y = field("q_y");
+  const auto& n = field("n");
+  // Every field a start reads must be there, whether this grid's unknowns use it or not (the
+  // file is a flow.h5 of zerog flow).
+  for (const char* name : {"u_x", "u_y", "T", "P_xx", "P_xy", "P_yy", "q_x", "q_y"}) field(name);
   double n_mean = 0;
   for (double v : n) n_mean += v / static_cast<double>(n.size());
   if (!(n_mean > 0)) throw InputError(fmt::format("{}: the density is not positive", source));
@@ -269,21 +272,23 @@ std::vector<double> flow_start_from(const FlowGrid& g, const FieldSet& earlier, 
            (1 - a) * b * v[e.index(i, j + 1)] + a * b * v[e.index(i + 1, j + 1)];
   };
   std::vector<double> q(g.size(), 0.0);
-  for (int j = 0; j < g.ny; ++j)
-    for (int i = 0; i < g.nx; ++i) {
-      // Centres, x-faces (u_x, q_x), y-faces (u_y, q_y) and corners (sigma_xy) of cell (i, j).
-      const double xc = (i + 0.5) / g.nx, yc = (j + 0.5) / g.ny, xf = double(i) / g.nx, yf = double(j) / g.ny;
-      q[g.index(0, i, j)] = at(n, xc, yc) / n_mean;
-      q[g.index(1, i, j)] = at(u_x, xf, yc);
-      q[g.index(2, i, j)] = at(u_y, xc, yf);
-      q[g.index(3, i, j)] = at(T, xc, yc);
-      if (g.fields == 8) {
-        q[g.index(4, i, j)] = 0.5 * (at(P_xx, xc, yc) - at(P_yy, xc, yc)) / n_mean;
-        q[g.index(5, i, j)] = at(P_xy, xf, yf) / n_mean;
-        q[g.index(6, i, j)] = at(q_x, xf, yc) / n_mean;
-        q[g.index(7, i, j)] = at(q_y, xc, yf) / n_mean;
+  for (int f = 0; f < g.fields; ++f) {
+    const StartSource& from = g.unknowns[f].start;
+    const auto& value = field(from.field);
+    const std::vector<double>* minus = from.minus ? &field(from.minus) : nullptr;
+    // The unknown's place in cell (i, j): its centre, left face, bottom face or bottom-left corner.
+    const bool on_x_face = on_x_line(g.unknowns[f].position), on_y_face = on_y_line(g.unknowns[f].position);
+    for (int j = 0; j < g.ny; ++j)
+      for (int i = 0; i < g.nx; ++i) {
+        const double x = on_x_face ? double(i) / g.nx : (i + 0.5) / g.nx;
+        const double y = on_y_face ? double(j) / g.ny : (j + 0.5) / g.ny;
+        double v = at(value, x, y);
+        if (minus) v -= at(*minus, x, y);
+        v *= from.factor;
+        if (from.per_mean_density) v /= n_mean;
+        q[g.index(f, i, j)] = v;
       }
-    }
+  }
   return q;
 }
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 #include <fmt/format.h>
 
@@ -22,8 +23,14 @@ void check_flow_grid(const FlowProblem& p, const FlowGrid& g) {
   check_continuum_grid(p.model == FlowModel::r13, p.walls, g.nx, g.ny);
 }
 
+int FlowGrid::field(std::string_view name) const {
+  const int f = find_field(unknowns, name);
+  if (f < 0) throw std::logic_error(fmt::format("FlowGrid: no unknown \"{}\" on this grid", name));
+  return f;
+}
+
 FlowGrid FlowProblem::grid(const std::array<int, 2>& cells) const {
-  return {cells[0], cells[1], thirteen_moments() ? 8 : 4};
+  return {cells[0], cells[1], model_unknowns(model)};
 }
 
 FlowProblem FlowProblem::from_case(const Case& c) {
@@ -62,19 +69,22 @@ std::vector<double> flow_residual(const FlowProblem& p, const FlowGrid& g, const
 std::vector<double> flow_mass(const FlowProblem& p, const FlowGrid& g, const std::vector<double>& q) {
   std::vector<double> b(g.size());
   const bool px = p.walls[0] == WallKind::periodic, py = p.walls[1] == WallKind::periodic;
-  auto n = [&](int i, int j) { return q[g.index(0, (i + g.nx) % g.nx, (j + g.ny) % g.ny)]; };
+  const int density = g.field("n");
+  auto n = [&](int i, int j) { return q[g.index(density, (i + g.nx) % g.nx, (j + g.ny) % g.ny)]; };
   for (int j = 0; j < g.ny; ++j)
     for (int i = 0; i < g.nx; ++i) {
       const bool x_wall = i == 0 && !px, y_wall = j == 0 && !py;
-      b[g.index(0, i, j)] = 1.0;
-      b[g.index(1, i, j)] = x_wall ? 0.0 : 0.5 * (n(i - 1, j) + n(i, j));
-      b[g.index(2, i, j)] = y_wall ? 0.0 : 0.5 * (n(i, j - 1) + n(i, j));
-      b[g.index(3, i, j)] = n(i, j);
-      if (g.fields == 8) {  // d sigma / dt and d q / dt; the wall slots hold conditions
-        b[g.index(4, i, j)] = 1.0;
-        b[g.index(5, i, j)] = x_wall || y_wall ? 0.0 : 1.0;
-        b[g.index(6, i, j)] = x_wall ? 0.0 : 1.0;
-        b[g.index(7, i, j)] = y_wall ? 0.0 : 1.0;
+      for (int field = 0; field < g.fields; ++field) {
+        const Unknown& u = g.unknowns[field];
+        const bool on_x = on_x_line(u.position), on_y = on_y_line(u.position);
+        double entry = 1.0;
+        if ((on_x && x_wall) || (on_y && y_wall)) entry = 0.0;  // the row holds a wall condition
+        else if (u.mass == MassEntry::density)  // n at the unknown's position
+          entry = on_x && on_y ? 0.25 * (n(i - 1, j - 1) + n(i, j - 1) + n(i - 1, j) + n(i, j))
+                  : on_x       ? 0.5 * (n(i - 1, j) + n(i, j))
+                  : on_y       ? 0.5 * (n(i, j - 1) + n(i, j))
+                               : n(i, j);
+        b[g.index(field, i, j)] = entry;
       }
     }
   return b;
@@ -84,27 +94,35 @@ std::vector<double> grad13_from_navier_stokes(const FlowProblem& grad13, const F
                                               const std::vector<double>& navier_stokes) {
   FlowProblem ns = grad13;
   ns.model = FlowModel::navier_stokes;
-  const FlowGrid g4{grid.nx, grid.ny, 4};
+  const FlowGrid ns_grid = grid.with(navier_stokes_unknowns);
   auto read = [&](std::size_t index) { return navier_stokes[index]; };
-  const NavierStokes<double, decltype(read)> eq(ns, g4, read);
+  const NavierStokes<double, decltype(read)> eq(ns, ns_grid, read);
+  const int sigma_xx = grid.field("sigma_xx"), sigma_xy = grid.field("sigma_xy"), q_x = grid.field("q_x"),
+            q_y = grid.field("q_y");
   std::vector<double> q(grid.size(), 0.0);
   for (int j = 0; j < grid.ny; ++j)
     for (int i = 0; i < grid.nx; ++i) {
-      for (int field = 0; field < 4; ++field) q[grid.index(field, i, j)] = navier_stokes[g4.index(field, i, j)];
-      q[grid.index(4, i, j)] = eq.stress_xx(i, j);
-      q[grid.index(5, i, j)] = eq.stress_xy(i, j);
-      q[grid.index(6, i, j)] = eq.heat_flux_x(i, j);
-      q[grid.index(7, i, j)] = eq.heat_flux_y(i, j);
+      for (int field = 0; field < ns_grid.fields; ++field)
+        q[grid.index(grid.field(ns_grid.unknowns[field].name), i, j)] = navier_stokes[ns_grid.index(field, i, j)];
+      q[grid.index(sigma_xx, i, j)] = eq.stress_xx(i, j);
+      q[grid.index(sigma_xy, i, j)] = eq.stress_xy(i, j);
+      q[grid.index(q_x, i, j)] = eq.heat_flux_x(i, j);
+      q[grid.index(q_y, i, j)] = eq.heat_flux_y(i, j);
     }
   return q;
 }
 
 std::vector<double> flow_base_state(const FlowProblem& p, const Case& c, const FlowGrid& g) {
   check_flow_grid(p, g);
-  if (g.fields == 8) return grad13_from_navier_stokes(p, g, flow_base_state(p, c, {g.nx, g.ny, 4}));
+  if (p.model != FlowModel::navier_stokes) {
+    FlowProblem ns = p;
+    ns.model = FlowModel::navier_stokes;
+    return grad13_from_navier_stokes(p, g, flow_base_state(ns, c, g.with(navier_stokes_unknowns)));
+  }
+  const int density = g.field("n"), temperature = g.field("T");
   std::vector<double> q(g.size(), 0.0);
   for (int j = 0; j < g.ny; ++j)
-    for (int i = 0; i < g.nx; ++i) q[g.index(0, i, j)] = q[g.index(3, i, j)] = 1.0;
+    for (int i = 0; i < g.nx; ++i) q[g.index(density, i, j)] = q[g.index(temperature, i, j)] = 1.0;
   if (!p.driven()) return q;
   // The hydrostatic state: fixed walls, no gravity (the start of the steady-flow continuation).
   Case hydrostatic = c;
@@ -115,8 +133,8 @@ std::vector<double> flow_base_state(const FlowProblem& p, const Case& c, const F
   for (int j = 0; j < g.ny; ++j)
     for (int i = 0; i < g.nx; ++i) {
       const double T = base.T[static_cast<std::size_t>(j) * g.nx + i];
-      q[g.index(0, i, j)] = base.P / T;
-      q[g.index(3, i, j)] = T;
+      q[g.index(density, i, j)] = base.P / T;
+      q[g.index(temperature, i, j)] = T;
     }
   return q;
 }

@@ -8,42 +8,60 @@
 // solution returns eta*, kappa* and mu* (docs/continuum.md). Walls: u_n = 0; sigma_tn and q_n
 // from the kinetic wall conditions with the gas values at the wall extrapolated from the
 // first three cells (the three conditions the system takes at a wall); every other wall value
-// extrapolated. With model "r13" the same equations carry the regularisation: the gradient
-// closures of m_ijk and R_ij in the stress and heat-flux equations, and their two more wall
-// conditions, m_nnn and R_nt.
+// extrapolated. R13 (r13.hpp) derives from this class through its hooks.
 #include <cmath>
+#include <type_traits>
 
 #include "staggered.hpp"
 #include "zerog/continuum/kinetic_walls.hpp"
 
 namespace zerog::continuum {
 
-template <class S, class Read>
-class Grad13 : public Staggered<Grad13<S, Read>, S, Read> {
-  using Base = Staggered<Grad13<S, Read>, S, Read>;
+template <class S, class Read, class Model>
+class Grad13;
+/// The model whose hooks a Grad13 calls: itself, or the class deriving from it (R13).
+template <class S, class Read, class Model>
+using Grad13Model = std::conditional_t<std::is_void_v<Model>, Grad13<S, Read, Model>, Model>;
+
+template <class S, class Read, class Model = void>
+class Grad13 : public Staggered<Grad13Model<S, Read, Model>, S, Read> {
+  using Base = Staggered<Grad13Model<S, Read, Model>, S, Read>;
   friend Base;
+
+ protected:
   using Base::p_, Base::g_, Base::hx_, Base::hy_, Base::px_, Base::py_;
+  using Base::n_field, Base::u_x_field, Base::u_y_field, Base::T_field;
+  static constexpr int sigma_xx_field = field_of(thirteen_moment_unknowns, "sigma_xx"),
+                       sigma_xy_field = field_of(thirteen_moment_unknowns, "sigma_xy"),
+                       q_x_field = field_of(thirteen_moment_unknowns, "q_x"),
+                       q_y_field = field_of(thirteen_moment_unknowns, "q_y");
+  static_assert(n_field == field_of(thirteen_moment_unknowns, "n") &&
+                    u_x_field == field_of(thirteen_moment_unknowns, "u_x") &&
+                    u_y_field == field_of(thirteen_moment_unknowns, "u_y") &&
+                    T_field == field_of(thirteen_moment_unknowns, "T"),
+                "the hydrodynamic fields of Staggered");
   using Base::get, Base::positive, Base::wall_face_x, Base::wall_face_y, Base::along, Base::tangent_step, Base::kind,
       Base::cell, Base::at_depth, Base::periodic_along, Base::forcing;
-  bool r13_;  ///< the regularised equations (model "r13") rather than Grad's
 
  public:
   using Base::n, Base::T, Base::pressure;
-  Grad13(const FlowProblem& p, const FlowGrid& g, Read read) : Base(p, g, read), r13_(p.model == FlowModel::r13) {}
+  Grad13(const FlowProblem& p, const FlowGrid& g, Read read) : Base(p, g, read) {}
 
   S row(std::size_t r) const {
     const auto [field, at] = this->locate(r);
     const auto [i, j] = at;
     S f(0.0);
     switch (field) {
-      case 0: f = this->mass(i, j); break;
-      case 1: f = wall_face_x(i) ? -get(1, i, j) : momentum_x(i, j); break;
-      case 2: f = wall_face_y(j) ? -get(2, i, j) : momentum_y(i, j); break;
-      case 3: f = energy(i, j); break;
-      case 4: f = stress_xx_equation(i, j); break;
-      case 5: f = wall_corner(i, j) ? Sxy(i, j) - get(5, i, j) : stress_xy_equation(i, j); break;
-      case 6: f = wall_face_x(i) ? Qx(i, j) - get(6, i, j) : heat_x_equation(i, j); break;
-      default: f = wall_face_y(j) ? Qy(i, j) - get(7, i, j) : heat_y_equation(i, j); break;
+      case n_field: f = this->mass(i, j); break;
+      case u_x_field: f = wall_face_x(i) ? -get(u_x_field, i, j) : momentum_x(i, j); break;
+      case u_y_field: f = wall_face_y(j) ? -get(u_y_field, i, j) : momentum_y(i, j); break;
+      case T_field: f = energy(i, j); break;
+      case sigma_xx_field: f = stress_xx_equation(i, j); break;
+      case sigma_xy_field:
+        f = wall_corner(i, j) ? Sxy(i, j) - get(sigma_xy_field, i, j) : stress_xy_equation(i, j);
+        break;
+      case q_x_field: f = wall_face_x(i) ? Qx(i, j) - get(q_x_field, i, j) : heat_x_equation(i, j); break;
+      default: f = wall_face_y(j) ? Qy(i, j) - get(q_y_field, i, j) : heat_y_equation(i, j); break;
     }
     return this->forced(r, f);
   }
@@ -54,144 +72,52 @@ class Grad13 : public Staggered<Grad13<S, Read>, S, Read> {
     if (wall_face_x(i)) return S(0.0);
     if (!py_ && j < 0) return 3.0 * U(i, 0) - 3.0 * U(i, 1) + U(i, 2);
     if (!py_ && j >= g_.ny) return 3.0 * U(i, g_.ny - 1) - 3.0 * U(i, g_.ny - 2) + U(i, g_.ny - 3);
-    return get(1, i, j);
+    return get(u_x_field, i, j);
   }
   S V(int i, int j) const {
     if (wall_face_y(j)) return S(0.0);
     if (!px_ && i < 0) return 3.0 * V(0, j) - 3.0 * V(1, j) + V(2, j);
     if (!px_ && i >= g_.nx) return 3.0 * V(g_.nx - 1, j) - 3.0 * V(g_.nx - 2, j) + V(g_.nx - 3, j);
-    return get(2, i, j);
+    return get(u_y_field, i, j);
   }
   /// The stress: sigma_xx at the centre of cell (i, j), sigma_xy at the corner (x_i, y_j)
   /// (on a wall: its wall condition).
-  S stress_xx(int i, int j) const { return get(4, i, j); }
+  S stress_xx(int i, int j) const { return get(sigma_xx_field, i, j); }
   S stress_xy(int i, int j) const { return Sxy(i, j); }
   /// The heat flux along +x through x-face f of row j, along +y through y-face f of column i.
   S heat_flux_x(int f, int j) const { return Qx(f, j); }
   S heat_flux_y(int i, int f) const { return Qy(i, f); }
 
- private:
-  S Sxx(int i, int j) const { return get(4, i, j); }
+ protected:
+  S Sxx(int i, int j) const { return get(sigma_xx_field, i, j); }
   bool wall_corner(int i, int j) const { return wall_face_x(i) || wall_face_y(j); }
   S Sxy(int i, int j) const {
     const bool xwall = wall_face_x(i), ywall = wall_face_y(j);
     if (xwall && ywall) return S(0.0);
     if (ywall) return wall_shear_stress(j == 0 ? 2 : 3, i);
     if (xwall) return wall_shear_stress(i == 0 ? 0 : 1, j);
-    return get(5, i, j);
+    return get(sigma_xy_field, i, j);
   }
   S Qx(int f, int j) const {
-    if (!wall_face_x(f)) return get(6, f, j);
-    return f == 0 ? wall_heat_in(0, j) : -wall_heat_in(1, j);
+    if (!wall_face_x(f)) return get(q_x_field, f, j);
+    return f == 0 ? this->model().wall_heat_in(0, j) : -this->model().wall_heat_in(1, j);
   }
   S Qy(int i, int f) const {
-    if (!wall_face_y(f)) return get(7, i, f);
-    return f == 0 ? wall_heat_in(2, i) : -wall_heat_in(3, i);
+    if (!wall_face_y(f)) return get(q_y_field, i, f);
+    return f == 0 ? this->model().wall_heat_in(2, i) : -this->model().wall_heat_in(3, i);
   }
   S nu(const S& density, const S& temperature, double rate) const {
     using std::sqrt;
     return rate * density * sqrt(temperature);
   }
 
-  // --- R13: the next moments by their gradient closures ------------------------------------
-  // Linear in sigma and q, with their products with the gradients of n and T (docs/continuum.md):
-  //   m_ijk = -(3 p T / nu_m) d_<i (sigma_jk / p)>,
-  //   R_ij  = -(6 n / nu_R) d_<i (T q_j / n)> - (nu_R_sigma / nu_R) T sigma_ij,
-  // nu = nu* n sqrt(T) (so that m = -(3 T^(3/2) / nu_m*) d_<i (sigma_jk / p)>, ...); in 2D
-  // m_xyy = -m_xxx, m_xxy = -m_yyy, R_yy = -R_xx. The m equation itself gives sigma / n in
-  // place of sigma / p, which makes the equations ill-posed about any state with a
-  // normal-stress difference. The scalar Delta = <C^4> - 8 n T^2 (1 + a2) is left out: its
-  // manufactured solutions do not converge at second order (docs/continuum.md).
-  /// Averages at faces and corners differ from the exact values by O(h^2) terms that the
-  /// second derivatives of R13 would turn into O(1) ones if the wall values had other ones:
-  /// so a wall value continues the interior averages (at h, 2h, 3h from the wall,
-  /// quadratically), with the same O(h^2) term.
-  static S from_interior(const S& v1, const S& v2, const S& v3) { return 3.0 * v1 - 3.0 * v2 + v3; }
-  /// p = n T at corner (i, j): the four cells' mean.
-  S corner_pressure(int i, int j) const {
-    const bool xwall = wall_face_x(i), ywall = wall_face_y(j);
-    if (xwall && ywall) return pressure(i == 0 ? 0 : g_.nx - 1, j == 0 ? 0 : g_.ny - 1);
-    auto at = [&](int a, int b) {
-      return 0.25 * (pressure(a - 1, b - 1) + pressure(a, b - 1) + pressure(a - 1, b) + pressure(a, b));
-    };
-    if (ywall) {
-      auto v = [&](int d) { return at(i, j == 0 ? d : g_.ny - d); };
-      return from_interior(v(1), v(2), v(3));
-    }
-    if (xwall) {
-      auto v = [&](int d) { return at(i == 0 ? d : g_.nx - d, j); };
-      return from_interior(v(1), v(2), v(3));
-    }
-    return at(i, j);
-  }
-  /// T / n of a cell, and on x-face f of row j / y-face f of column i (the two cells' mean).
-  S weight(int i, int j) const { return T(i, j) / n(i, j); }
-  S weight_x(int f, int j) const {
-    auto at = [&](int a) { return 0.5 * (weight(a - 1, j) + weight(a, j)); };
-    if (!wall_face_x(f)) return at(f);
-    auto v = [&](int d) { return at(f == 0 ? d : g_.nx - d); };
-    return from_interior(v(1), v(2), v(3));
-  }
-  S weight_y(int i, int f) const {
-    auto at = [&](int a) { return 0.5 * (weight(i, a - 1) + weight(i, a)); };
-    if (!wall_face_y(f)) return at(f);
-    auto v = [&](int d) { return at(f == 0 ? d : g_.ny - d); };
-    return from_interior(v(1), v(2), v(3));
-  }
-  /// m_xxx on x-face f of row j; on a wall its wall condition.
-  S Mx(int f, int j) const {
-    using std::sqrt;
-    if (wall_face_x(f)) return f == 0 ? wall_m_nnn(0, j) : -wall_m_nnn(1, j);
-    const S Tf = 0.5 * (T(f - 1, j) + T(f, j));
-    const S d_sxx = (Sxx(f, j) / pressure(f, j) - Sxx(f - 1, j) / pressure(f - 1, j)) / hx_;
-    const S d_sxy = (Sxy(f, j + 1) / corner_pressure(f, j + 1) - Sxy(f, j) / corner_pressure(f, j)) / hy_;
-    return -1.5 * Tf * sqrt(Tf) / p_.k.nu_m * (d_sxx - d_sxy);
-  }
-  /// m_yyy on y-face f of column i; on a wall its wall condition.
-  S My(int i, int f) const {
-    using std::sqrt;
-    if (wall_face_y(f)) return f == 0 ? wall_m_nnn(2, i) : -wall_m_nnn(3, i);
-    const S Tf = 0.5 * (T(i, f - 1) + T(i, f));
-    const S d_sxx = (Sxx(i, f) / pressure(i, f) - Sxx(i, f - 1) / pressure(i, f - 1)) / hy_;
-    const S d_sxy = (Sxy(i + 1, f) / corner_pressure(i + 1, f) - Sxy(i, f) / corner_pressure(i, f)) / hx_;
-    return 1.5 * Tf * sqrt(Tf) / p_.k.nu_m * (d_sxx + d_sxy);
-  }
-  /// R_xx at the centre of cell (i, j).
-  S Rxx(int i, int j) const {
-    using std::sqrt;
-    const S Tc = T(i, j);
-    const S d_x = (weight_x(i + 1, j) * Qx(i + 1, j) - weight_x(i, j) * Qx(i, j)) / hx_;
-    const S d_y = (weight_y(i, j + 1) * Qy(i, j + 1) - weight_y(i, j) * Qy(i, j)) / hy_;
-    return -3.0 / (p_.k.nu_R * sqrt(Tc)) * (d_x - d_y) - p_.k.nu_R_sigma / p_.k.nu_R * Tc * Sxx(i, j);
-  }
-  /// R_xy at corner (i, j); on a wall its wall condition, zero at the box's corners.
-  S Rxy(int i, int j) const {
-    using std::sqrt;
-    const bool xwall = wall_face_x(i), ywall = wall_face_y(j);
-    if (xwall && ywall) return S(0.0);
-    if (ywall) return j == 0 ? wall_R_nt(2, i) : -wall_R_nt(3, i);
-    if (xwall) return i == 0 ? wall_R_nt(0, j) : -wall_R_nt(1, j);
-    const S Tc = 0.25 * (T(i - 1, j - 1) + T(i, j - 1) + T(i - 1, j) + T(i, j));
-    const S d_x = (weight_y(i, j) * Qy(i, j) - weight_y(i - 1, j) * Qy(i - 1, j)) / hx_;
-    const S d_y = (weight_x(i, j) * Qx(i, j) - weight_x(i, j - 1) * Qx(i, j - 1)) / hy_;
-    return -3.0 / (p_.k.nu_R * sqrt(Tc)) * (d_x + d_y) -
-           p_.k.nu_R_sigma / p_.k.nu_R * Tc * Sxy(i, j);
-  }
-  /// A quantity of the cell (or its faces) at depth d from wall position k.
-  template <class At>
-  S at_depth_of(int wall, int k, int d, At at) const {
-    const auto [i, j] = cell(wall, k, d);
-    return at(i, j);
-  }
-  /// m_ttt at wall corner c (t along +x or +y): m_yyy on the y-faces of an x-wall's line,
-  /// m_xxx on the x-faces of a y-wall's, extrapolated linearly from the faces at 3h/2 and
-  /// 5h/2 (the first face's value reads the wall's sigma_tn, which reads m_ttt).
-  S wall_m_ttt(int wall, int c) const {
-    auto m = [&](int d) {
-      return at_depth_of(wall, c, d, [&](int i, int j) { return wall < 2 ? My(i, j) : Mx(i, j); });
-    };
-    return 2.5 * m(1) - 1.5 * m(2);
-  }
+  // --- the hooks of a regularised model (r13.hpp), called on the model: the divergences of
+  // the next moments in the stress and heat-flux equations (Grad's: none), wall_heat_in and
+  // thermal_wall_sigma_tn.
+  S stress_xx_regularisation(int, int) const { return S(0.0); }
+  S stress_xy_regularisation(int, int) const { return S(0.0); }
+  S heat_x_regularisation(int, int) const { return S(0.0); }
+  S heat_y_regularisation(int, int) const { return S(0.0); }
 
   // --- walls ------------------------------------------------------------------------------
   /// The gas at wall face k, extrapolated from the first three cells: T, p and sigma_nn.
@@ -201,34 +127,18 @@ class Grad13 : public Staggered<Grad13<S, Read>, S, Read> {
   WallGas wall_gas(int wall, int k) const {
     auto value = [&](auto at) { return to_wall(at(0), at(1), at(2)); };
     auto field = [&](int f) { return value([&](int d) { return at_depth(f, wall, k, d); }); };
-    const S sigma_xx = field(4);
-    return {positive(field(3)), value([&](int d) { return this->pressure_at_depth(wall, k, d); }),
+    const S sigma_xx = field(sigma_xx_field);
+    return {positive(field(T_field)), value([&](int d) { return this->pressure_at_depth(wall, k, d); }),
             wall < 2 ? sigma_xx : -sigma_xx};
   }
   /// The wall value of a profile from its values at the first three positions in (h/2, 3h/2,
   /// 5h/2 from the wall): quadratic extrapolation, third order, so that a flux through the
   /// wall computed from it is a second-order difference.
   static S to_wall(const S& v0, const S& v1, const S& v2) { return (15.0 * v0 - 10.0 * v1 + 3.0 * v2) / 8.0; }
-  /// R13: R_tt at the wall, its part in sigma: -(nu_R_sigma / nu_R) T sigma_tt. Its gradient
-  /// part is left out of the wall conditions (docs/continuum.md: its wall value comes only
-  /// from cells whose own values depend on the condition, and the extrapolations tried were
-  /// inconsistent or unstable).
-  S wall_R_tt(const WallGas& gas) const { return p_.k.nu_R_sigma / p_.k.nu_R * gas.T * gas.sigma_nn; }
-  /// The heat flux into the gas through wall face k.
+  /// The heat flux into the gas through wall face k (a hook: R13 adds R_tt).
   S wall_heat_in(int wall, int k) const {
     const WallGas gas = wall_gas(wall, k);
     const S g(forcing(wall, 0, (k + 0.5) * tangent_step(wall)));
-    if (r13_) {
-      const S R_tt = wall_R_tt(gas);
-      switch (kind(wall)) {
-        case WallKind::thermal:
-          return kinetic::r13::thermal_wall_heat(gas.T, gas.p, -gas.sigma_nn, R_tt, p_.wall_temperature[wall], p_.k.a2) +
-                 g;
-        case WallKind::inelastic:
-          return g - kinetic::r13::inelastic_wall_loss(gas.T, gas.p, gas.sigma_nn, R_tt, p_.alpha_w, p_.k.a2);
-        default: return S(g);
-      }
-    }
     switch (kind(wall)) {
       case WallKind::thermal:
         return kinetic::thermal_wall_heat(gas.T, gas.p, -gas.sigma_nn, p_.wall_temperature[wall], p_.k.a2) + g;
@@ -237,49 +147,22 @@ class Grad13 : public Staggered<Grad13<S, Read>, S, Read> {
       default: return g;
     }
   }
-  /// R13: m_nnn (n into the gas) at wall face k.
-  S wall_m_nnn(int wall, int k) const {
-    const S g(forcing(wall, 2, (k + 0.5) * tangent_step(wall)));
-    switch (kind(wall)) {
-      case WallKind::thermal: {
-        const WallGas gas = wall_gas(wall, k);
-        return kinetic::r13::thermal_wall_m_nnn(gas.T, gas.p, -gas.sigma_nn, wall_R_tt(gas), p_.wall_temperature[wall],
-                                                p_.k.a2) + g;
-      }
-      case WallKind::inelastic: return 0.5 * wall_heat_in(wall, k) + g;  // exact: <C_n C_t^2> = 0
-      default: return g;
-    }
-  }
   /// The gas at a wall corner (corner_gas).
   struct Corner {
     S T, p, u_t, q_t;
   };
-  /// R13: R_nt (t along +x or +y) at wall corner c.
-  S wall_R_nt(int wall, int c) const {
-    const double g = forcing(wall, 3, c * tangent_step(wall));
-    if (kind(wall) == WallKind::elastic) return S(g);
-    const Corner at = corner_gas(wall, c);
-    const S m_ttt = wall_m_ttt(wall, c);
-    const auto [a, b] = corner_faces(wall, c);
-    const S q_n = 0.5 * (wall_heat_in(wall, a) + wall_heat_in(wall, b));
-    const S m_nnn = 0.5 * (wall_m_nnn(wall, a) + wall_m_nnn(wall, b));
-    if (kind(wall) == WallKind::inelastic)
-      return kinetic::r13::inelastic_wall_R_nt(at.T, at.p, at.u_t, at.q_t, m_ttt, p_.alpha_w, q_n, m_nnn) + g;
-    const S sigma_nt = thermal_sigma_tn(wall, c, at, m_ttt);
-    return kinetic::r13::thermal_wall_R_nt(at.T, at.p, at.u_t, at.q_t, m_ttt, sigma_nt, q_n, m_nnn) + g;
-  }
   /// sigma_xy at corner c of a wall: zero at slip walls (v_t is kept in a collision), the slip
   /// and creep condition at thermal walls with u_t and q_t extrapolated to the wall.
   S wall_shear_stress(int wall, int c) const {
     if (kind(wall) != WallKind::thermal) return S(-forcing(wall, 1, c * tangent_step(wall)));
     const double low_wall = wall % 2 == 0 ? 1.0 : -1.0;  // sigma_xy = sigma_tn at low walls
-    return low_wall * thermal_sigma_tn(wall, c, corner_gas(wall, c), r13_ ? wall_m_ttt(wall, c) : S(0.0));
+    return low_wall * this->model().thermal_wall_sigma_tn(wall, c);
   }
-  /// sigma_tn at corner c of a thermal wall from the gas there (R13: with the m_ttt term).
-  S thermal_sigma_tn(int wall, int c, const Corner& at, const S& m_ttt) const {
-    S sigma_tn = -kinetic::thermal_wall_shear(at.T, at.p, at.u_t, at.q_t, p_.k.a2) - forcing(wall, 1, c * tangent_step(wall));
-    if (r13_) sigma_tn += kinetic::r13::thermal_wall_shear_m(at.T, m_ttt);
-    return sigma_tn;
+  /// sigma_tn at corner c of a thermal wall (a hook: R13 adds the m_ttt term).
+  S thermal_wall_sigma_tn(int wall, int c) const { return thermal_sigma_tn(wall, c, corner_gas(wall, c)); }
+  /// Grad's sigma_tn at corner c of a thermal wall from the gas there.
+  S thermal_sigma_tn(int wall, int c, const Corner& at) const {
+    return -kinetic::thermal_wall_shear(at.T, at.p, at.u_t, at.q_t, p_.k.a2) - forcing(wall, 1, c * tangent_step(wall));
   }
   /// The two wall faces beside wall corner c.
   std::pair<int, int> corner_faces(int wall, int c) const {
@@ -292,12 +175,14 @@ class Grad13 : public Staggered<Grad13<S, Read>, S, Read> {
   Corner corner_gas(int wall, int c) const {
     const auto [a, b] = corner_faces(wall, c);
     const WallGas A = wall_gas(wall, a), B = wall_gas(wall, b);
-    auto tangential = [&](int field, int d) {  // u_t or q_t on the corner's line, depth d
+    // u_t or q_t on the corner's line at depth d: the y-component at x-walls, the x-one at y-walls.
+    auto tangential = [&](int x_field, int y_field, int d) {
       const auto [i, j] = cell(wall, 0, d);
-      return wall < 2 ? get(field + 1, i, c) : get(field, c, j);
+      return wall < 2 ? get(y_field, i, c) : get(x_field, c, j);
     };
-    return {0.5 * (A.T + B.T), 0.5 * (A.p + B.p), to_wall(tangential(1, 0), tangential(1, 1), tangential(1, 2)),
-            to_wall(tangential(6, 0), tangential(6, 1), tangential(6, 2))};
+    auto u_t = [&](int d) { return tangential(u_x_field, u_y_field, d); };
+    auto q_t = [&](int d) { return tangential(q_x_field, q_y_field, d); };
+    return {0.5 * (A.T + B.T), 0.5 * (A.p + B.p), to_wall(u_t(0), u_t(1), u_t(2)), to_wall(q_t(0), q_t(1), q_t(2))};
   }
 
   // --- derivatives and averages -----------------------------------------------------------
@@ -377,9 +262,7 @@ class Grad13 : public Staggered<Grad13<S, Read>, S, Read> {
     const S s = Sxx(i, j);
     const S source = pressure(i, j) * normal_strain(i, j) + s * this->divergence(i, j) + rotation;
     const S rate = nu(n(i, j), T(i, j), p_.k.nu_eta);
-    // R13: d_k m_xxk = d_x m_xxx - d_y m_yyy.
-    const S regularisation =
-        r13_ ? (Mx(i + 1, j) - Mx(i, j)) / hx_ - (My(i, j + 1) - My(i, j)) / hy_ : S(0.0);
+    const S regularisation = this->model().stress_xx_regularisation(i, j);
     return -transport - regularisation - source - rate * s + p_.cooling_frame * s +
            damped(rate, damping(i, j, false, false, [&](int a, int b) { return Sxx(a, b); }));
   }
@@ -403,9 +286,7 @@ class Grad13 : public Staggered<Grad13<S, Read>, S, Read> {
     const S s = Sxy(i, j);
     const S source = pc * corner_shear(i, j) - sxx * corner_rotation(i, j) + s * div;
     const S rate = nu(nc, Tc, p_.k.nu_eta);
-    // R13: d_k m_xyk = -d_x m_yyy - d_y m_xxx.
-    const S regularisation =
-        r13_ ? -(My(i, j) - My(i - 1, j)) / hx_ - (Mx(i, j) - Mx(i, j - 1)) / hy_ : S(0.0);
+    const S regularisation = this->model().stress_xy_regularisation(i, j);
     return -transport - regularisation - source - rate * s + p_.cooling_frame * s +
            damped(rate, damping(i, j, true, true, [&](int a, int b) { return Sxy(a, b); }));
   }
@@ -436,16 +317,16 @@ class Grad13 : public Staggered<Grad13<S, Read>, S, Read> {
     HeatTerms h{nf,
                 Tf,
                 (n(i, j) - n(i - 1, j)) / hx_,
-                dy_mean(0),
+                dy_mean(n_field),
                 (T(i, j) - T(i - 1, j)) / hx_,
-                dy_mean(3),
+                dy_mean(T_field),
                 0.5 * (Sxx(i - 1, j) + Sxx(i, j)),
                 0.5 * (sxy_bottom + sxy_top),
                 (Sxx(i, j) - Sxx(i - 1, j)) / hx_,
-                dy_mean(4),
+                dy_mean(sigma_xx_field),
                 0.5 * (sxy_dx(j) + sxy_dx(j + 1)),
                 (sxy_top - sxy_bottom) / hy_,
-                get(6, i, j),
+                get(q_x_field, i, j),
                 0.25 * (Qy(i - 1, j) + Qy(i, j) + Qy(i - 1, j + 1) + Qy(i, j + 1)),
                 (U(i + 1, j) - U(i - 1, j)) / (2 * hx_),
                 0.5 * ((V(i - 1, j + 1) - V(i - 1, j)) + (V(i, j + 1) - V(i, j))) / hy_,
@@ -454,15 +335,13 @@ class Grad13 : public Staggered<Grad13<S, Read>, S, Read> {
     // Conservative advection: fluxes u q_x at the neighbouring centres, v q_x at the corners.
     auto along_y = [&](int r) {
       if (wall_face_y(r)) return S(0.0);
-      return 0.5 * (V(i - 1, r) + V(i, r)) * 0.5 * (get(6, i, r - 1) + get(6, i, r));
+      return 0.5 * (V(i - 1, r) + V(i, r)) * 0.5 * (get(q_x_field, i, r - 1) + get(q_x_field, i, r));
     };
-    auto q_at = [&](int c) { return wall_face_x(c) ? Qx(c, j) : get(6, c, j); };
+    auto q_at = [&](int c) { return wall_face_x(c) ? Qx(c, j) : get(q_x_field, c, j); };
     auto along_x = [&](int c) { return 0.5 * (U(c, j) + U(c + 1, j)) * 0.5 * (q_at(c) + q_at(c + 1)); };
     const S advection = (along_x(i) - along_x(i - 1)) / hx_ + (along_y(j + 1) - along_y(j)) / hy_;
-    const S q = get(6, i, j), rate = nu(nf, Tf, p_.k.nu_kappa);
-    // R13: d_k R_xk / 2.
-    const S regularisation =
-        r13_ ? 0.5 * ((Rxx(i, j) - Rxx(i - 1, j)) / hx_ + (Rxy(i, j + 1) - Rxy(i, j)) / hy_) : S(0.0);
+    const S q = get(q_x_field, i, j), rate = nu(nf, Tf, p_.k.nu_kappa);
+    const S regularisation = this->model().heat_x_regularisation(i, j);
     return -advection - heat_terms(h) - regularisation - rate * q + 1.5 * p_.cooling_frame * q +
            damped(rate, damping(i, j, true, false, [&](int a, int b) { return Qx(a, b); }));
   }
@@ -475,32 +354,30 @@ class Grad13 : public Staggered<Grad13<S, Read>, S, Read> {
     HeatTerms h{nf,
                 Tf,
                 (n(i, j) - n(i, j - 1)) / hy_,
-                dx_mean(0),
+                dx_mean(n_field),
                 (T(i, j) - T(i, j - 1)) / hy_,
-                dx_mean(3),
+                dx_mean(T_field),
                 -0.5 * (Sxx(i, j - 1) + Sxx(i, j)),
                 0.5 * (sxy_left + sxy_right),
                 -(Sxx(i, j) - Sxx(i, j - 1)) / hy_,
-                -dx_mean(4),
+                -dx_mean(sigma_xx_field),
                 0.5 * (sxy_dy(i) + sxy_dy(i + 1)),
                 (sxy_right - sxy_left) / hx_,
-                get(7, i, j),
+                get(q_y_field, i, j),
                 0.25 * (Qx(i, j - 1) + Qx(i + 1, j - 1) + Qx(i, j) + Qx(i + 1, j)),
                 (V(i, j + 1) - V(i, j - 1)) / (2 * hy_),
                 0.5 * ((U(i + 1, j - 1) - U(i, j - 1)) + (U(i + 1, j) - U(i, j))) / hx_,
                 (V(i + 1, j) - V(i - 1, j)) / (2 * hx_),
                 0.5 * ((U(i, j) - U(i, j - 1)) + (U(i + 1, j) - U(i + 1, j - 1))) / hy_};
-    auto q_at = [&](int r) { return wall_face_y(r) ? Qy(i, r) : get(7, i, r); };
+    auto q_at = [&](int r) { return wall_face_y(r) ? Qy(i, r) : get(q_y_field, i, r); };
     auto along_y = [&](int r) { return 0.5 * (V(i, r) + V(i, r + 1)) * 0.5 * (q_at(r) + q_at(r + 1)); };
     auto along_x = [&](int c) {
       if (wall_face_x(c)) return S(0.0);
-      return 0.5 * (U(c, j - 1) + U(c, j)) * 0.5 * (get(7, c - 1, j) + get(7, c, j));
+      return 0.5 * (U(c, j - 1) + U(c, j)) * 0.5 * (get(q_y_field, c - 1, j) + get(q_y_field, c, j));
     };
     const S advection = (along_y(j) - along_y(j - 1)) / hy_ + (along_x(i + 1) - along_x(i)) / hx_;
-    const S q = get(7, i, j), rate = nu(nf, Tf, p_.k.nu_kappa);
-    // R13: d_k R_yk / 2, R_yy = -R_xx.
-    const S regularisation =
-        r13_ ? 0.5 * ((Rxy(i + 1, j) - Rxy(i, j)) / hx_ - (Rxx(i, j) - Rxx(i, j - 1)) / hy_) : S(0.0);
+    const S q = get(q_y_field, i, j), rate = nu(nf, Tf, p_.k.nu_kappa);
+    const S regularisation = this->model().heat_y_regularisation(i, j);
     return -advection - heat_terms(h) - regularisation - rate * q + 1.5 * p_.cooling_frame * q +
            damped(rate, damping(i, j, false, true, [&](int a, int b) { return Qy(a, b); }));
   }

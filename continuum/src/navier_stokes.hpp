@@ -19,6 +19,7 @@ class NavierStokes : public Staggered<NavierStokes<S, Read>, S, Read> {
   using Base = Staggered<NavierStokes<S, Read>, S, Read>;
   friend Base;
   using Base::p_, Base::g_, Base::hx_, Base::hy_, Base::px_, Base::py_;
+  using Base::n_field, Base::u_x_field, Base::u_y_field, Base::T_field;
   using Base::get, Base::psi_of, Base::positive, Base::wall_face_x, Base::wall_face_y, Base::along, Base::normal_step,
       Base::tangent_step, Base::kind, Base::cell, Base::at_depth, Base::pressure_at_depth, Base::pressure_slope_in,
       Base::forcing;
@@ -33,10 +34,10 @@ class NavierStokes : public Staggered<NavierStokes<S, Read>, S, Read> {
   S row(std::size_t r) const {
     const auto [field, at] = this->locate(r);
     const auto [i, j] = at;
-    return this->forced(r, field == 0   ? this->mass(i, j)
-                           : field == 1 ? momentum_x(i, j)
-                           : field == 2 ? momentum_y(i, j)
-                                        : energy(i, j));
+    return this->forced(r, field == n_field     ? this->mass(i, j)
+                           : field == u_x_field ? momentum_x(i, j)
+                           : field == u_y_field ? momentum_y(i, j)
+                                                : energy(i, j));
   }
 
   /// The stress sigma = -tau and the heat flux, for outputs.
@@ -53,7 +54,7 @@ class NavierStokes : public Staggered<NavierStokes<S, Read>, S, Read> {
       if (p_.walls[1] != WallKind::thermal) return inside;
       return 2.0 * wall_shear(wall, i).slip - inside;
     }
-    return get(1, i, j);
+    return get(u_x_field, i, j);
   }
   S V(int i, int j) const {
     if (wall_face_y(j)) return S(0.0);
@@ -63,7 +64,7 @@ class NavierStokes : public Staggered<NavierStokes<S, Read>, S, Read> {
       if (p_.walls[0] != WallKind::thermal) return inside;
       return 2.0 * wall_shear(wall, j).slip - inside;
     }
-    return get(2, i, j);
+    return get(u_y_field, i, j);
   }
 
   /// The viscous stress tau = eta (grad u + grad u^T - I div u): tau_xx = -tau_yy at a cell
@@ -113,7 +114,7 @@ class NavierStokes : public Staggered<NavierStokes<S, Read>, S, Read> {
     const S p = 1.5 * pressure_at_depth(wall, k, 0) - 0.5 * pressure_at_depth(wall, k, 1);
     if (kind(wall) != WallKind::thermal) {  // second-order extrapolation of psi, as the base state
       using std::cbrt;
-      const S psi = positive(1.5 * psi_of(at_depth(3, wall, k, 0)) - 0.5 * psi_of(at_depth(3, wall, k, 1)));
+      const S psi = positive(1.5 * psi_of(at_depth(T_field, wall, k, 0)) - 0.5 * psi_of(at_depth(T_field, wall, k, 1)));
       const S root = cbrt(psi);
       return {root * root, p, psi};
     }
@@ -147,7 +148,8 @@ class NavierStokes : public Staggered<NavierStokes<S, Read>, S, Read> {
   S jump_temperature(int wall, int k, const S& p, double Tw) const {
     using R = Dual<S>;
     const S zero(0.0);
-    const R pr(p, zero), psi0(psi_of(at_depth(3, wall, k, 0)), zero), psi1(psi_of(at_depth(3, wall, k, 1)), zero);
+    const R pr(p, zero), psi0(psi_of(at_depth(T_field, wall, k, 0)), zero),
+        psi1(psi_of(at_depth(T_field, wall, k, 1)), zero);
     const R dp(pressure_slope_in(wall, k), zero), sigma_tt(wall_sigma_tangential(wall, k), zero);
     const double s = strength_, a2 = p_.k.a2, g = forcing(wall, 0, (k + 0.5) * tangent_step(wall));
     auto residual = [&](const R& T) {
@@ -155,7 +157,7 @@ class NavierStokes : public Staggered<NavierStokes<S, Read>, S, Read> {
       const R q_kinetic = kinetic::thermal_wall_heat(T, pr, sigma_tt, Tw, a2);
       return (1.0 - s) * kinetic::jump_conductance(T, pr) * (T - Tw) + s * (q - q_kinetic - g);
     };
-    S T = at_depth(3, wall, k, 0);
+    S T = at_depth(T_field, wall, k, 0);
     for (int iteration = 0, settled = 0; iteration < 60 && settled < 2; ++iteration) {
       const R G = residual(R(T, S(1.0)));
       const S step = G.v / G.d;
@@ -171,7 +173,7 @@ class NavierStokes : public Staggered<NavierStokes<S, Read>, S, Read> {
     const double s = (k + 0.5) * tangent_step(wall);
     switch (kind(wall)) {
       case WallKind::thermal: {
-        const S psi0 = psi_of(at_depth(3, wall, k, 0)), psi1 = psi_of(at_depth(3, wall, k, 1));
+        const S psi0 = psi_of(at_depth(T_field, wall, k, 0)), psi1 = psi_of(at_depth(T_field, wall, k, 1));
         return thermal_heat_in(wall, gas.T, gas.p, psi0, psi1, pressure_slope_in(wall, k));
       }
       case WallKind::inelastic: {
@@ -202,7 +204,7 @@ class NavierStokes : public Staggered<NavierStokes<S, Read>, S, Read> {
     const S Tc = 0.5 * (A.T + B.T), pc = 0.5 * (A.p + B.p), eta_c = eta(Tc);
     auto tangential = [&](int d) {
       const auto [i, j] = cell(wall, 0, d);
-      return wall < 2 ? get(2, i, c) : get(1, c, j);  // u_t at depth d on the corner's line
+      return wall < 2 ? get(u_y_field, i, c) : get(u_x_field, c, j);  // u_t at depth d on the corner's line
     };
     const double h = normal_step(wall);
     const S u0 = tangential(0);
@@ -236,7 +238,7 @@ class NavierStokes : public Staggered<NavierStokes<S, Read>, S, Read> {
   }
 
   S momentum_x(int i, int j) const {
-    if (wall_face_x(i)) return -get(1, i, j);  // u_n = 0
+    if (wall_face_x(i)) return -get(u_x_field, i, j);  // u_n = 0
     const S nf = 0.5 * (n(i - 1, j) + n(i, j));
     S f = -(pressure(i, j) - pressure(i - 1, j)) / hx_ + (tau_xx(i, j) - tau_xx(i - 1, j)) / hx_ +
           (tau_xy(i, j + 1) - tau_xy(i, j)) / hy_;
@@ -245,7 +247,7 @@ class NavierStokes : public Staggered<NavierStokes<S, Read>, S, Read> {
   }
 
   S momentum_y(int i, int j) const {
-    if (wall_face_y(j)) return -get(2, i, j);
+    if (wall_face_y(j)) return -get(u_y_field, i, j);
     const S nf = 0.5 * (n(i, j - 1) + n(i, j));
     S f = -(pressure(i, j) - pressure(i, j - 1)) / hy_ - (tau_xx(i, j) - tau_xx(i, j - 1)) / hy_ +
           (tau_xy(i + 1, j) - tau_xy(i, j)) / hx_;

@@ -35,8 +35,7 @@ Mat assemble_diagonal(const std::vector<double>& diagonal) {
 }
 
 /// The mirror image of a mode under x -> Lx - x (axis 0) or y -> Ly - y (axis 1): every field
-/// moves with its position (centres, faces, corners) and changes sign when it is odd under
-/// the reflection (u and q along the axis, sigma_xy).
+/// moves with its position (centres, faces, corners) and takes its mirror sign (flow_unknowns.hpp).
 std::vector<double> reflect(const FlowGrid& g, const std::vector<double>& q, int axis) {
   std::vector<double> r(q.size());
   for (int j = 0; j < g.ny; ++j)
@@ -44,15 +43,10 @@ std::vector<double> reflect(const FlowGrid& g, const std::vector<double>& q, int
       const int mi = axis == 0 ? g.nx - 1 - i : i, mj = axis == 1 ? g.ny - 1 - j : j;
       // Faces and corners: index i mirrors onto nx - i (a wall maps to the other wall).
       const int fi = axis == 0 ? (g.nx - i) % g.nx : i, fj = axis == 1 ? (g.ny - j) % g.ny : j;
-      const double x_sign = axis == 0 ? -1.0 : 1.0, y_sign = axis == 1 ? -1.0 : 1.0;
-      for (int field : {0, 3}) r[g.index(field, i, j)] = q[g.index(field, mi, mj)];
-      r[g.index(1, i, j)] = x_sign * q[g.index(1, fi, mj)];
-      r[g.index(2, i, j)] = y_sign * q[g.index(2, mi, fj)];
-      if (g.fields == 8) {
-        r[g.index(4, i, j)] = q[g.index(4, mi, mj)];
-        r[g.index(5, i, j)] = -q[g.index(5, fi, fj)];
-        r[g.index(6, i, j)] = x_sign * q[g.index(6, fi, mj)];
-        r[g.index(7, i, j)] = y_sign * q[g.index(7, mi, fj)];
+      for (int field = 0; field < g.fields; ++field) {
+        const Unknown& u = g.unknowns[field];
+        const int from_i = on_x_line(u.position) ? fi : mi, from_j = on_y_line(u.position) ? fj : mj;
+        r[g.index(field, i, j)] = u.mirror[axis] * q[g.index(field, from_i, from_j)];
       }
     }
   return r;
@@ -75,19 +69,25 @@ std::string sector(const FlowGrid& g, const std::vector<double>& xr, const std::
   return name;
 }
 
+// The centred fields of a mode (Mode::real), in the order of navier_stokes_unknowns.
+constexpr int centred_n = field_of(navier_stokes_unknowns, "n"), centred_u_x = field_of(navier_stokes_unknowns, "u_x"),
+              centred_u_y = field_of(navier_stokes_unknowns, "u_y"), centred_T = field_of(navier_stokes_unknowns, "T");
+
 /// n', u'_x, u'_y, T' at cell centres (face velocities averaged).
-std::array<std::vector<double>, 4> centred_fields(const FlowGrid& g, const std::vector<double>& q) {
-  std::array<std::vector<double>, 4> f;
+std::array<std::vector<double>, navier_stokes_unknowns.size()> centred_fields(const FlowGrid& g,
+                                                                              const std::vector<double>& q) {
+  std::array<std::vector<double>, navier_stokes_unknowns.size()> f;
   for (auto& v : f) v.assign(static_cast<std::size_t>(g.nx) * g.ny, 0.0);
+  const int n = g.field("n"), u_x = g.field("u_x"), u_y = g.field("u_y"), T = g.field("T");
   for (int j = 0; j < g.ny; ++j)
     for (int i = 0; i < g.nx; ++i) {
       const std::size_t c = static_cast<std::size_t>(j) * g.nx + i;
-      f[0][c] = q[g.index(0, i, j)];
-      f[3][c] = q[g.index(3, i, j)];
-      const double right = i + 1 < g.nx ? q[g.index(1, i + 1, j)] : q[g.index(1, 0, j)];
-      const double top = j + 1 < g.ny ? q[g.index(2, i, j + 1)] : q[g.index(2, i, 0)];
-      f[1][c] = 0.5 * (q[g.index(1, i, j)] + right);  // a wall face holds 0
-      f[2][c] = 0.5 * (q[g.index(2, i, j)] + top);
+      f[centred_n][c] = q[g.index(n, i, j)];
+      f[centred_T][c] = q[g.index(T, i, j)];
+      const double right = i + 1 < g.nx ? q[g.index(u_x, i + 1, j)] : q[g.index(u_x, 0, j)];
+      const double top = j + 1 < g.ny ? q[g.index(u_y, i, j + 1)] : q[g.index(u_y, i, 0)];
+      f[centred_u_x][c] = 0.5 * (q[g.index(u_x, i, j)] + right);  // a wall face holds 0
+      f[centred_u_y][c] = 0.5 * (q[g.index(u_y, i, j)] + top);
     }
   return f;
 }
@@ -95,9 +95,9 @@ std::array<std::vector<double>, 4> centred_fields(const FlowGrid& g, const std::
 /// |sum of a field| / (sqrt(cells) ||x||): 1 for a pure uniform change of that field. For
 /// the density, round-off for every mode with s != 0 (the mass rows are in flux form, so
 /// s sum n' = 0); for a velocity in a fully periodic box, likewise apart from the frame modes.
-double field_content(const FlowGrid& g, const std::vector<double>& q, int field) {
+double field_content(const FlowGrid& g, const std::vector<double>& q, const char* name) {
   double sum = 0;
-  for (std::size_t c = static_cast<std::size_t>(field); c < q.size(); c += static_cast<std::size_t>(g.fields))
+  for (std::size_t c = static_cast<std::size_t>(g.field(name)); c < q.size(); c += static_cast<std::size_t>(g.fields))
     sum += q[c];
   const double norm = std::sqrt(dot(q, q) * static_cast<double>(g.nx) * g.ny);
   return norm > 0 ? std::abs(sum) / norm : 0.0;
@@ -157,9 +157,9 @@ Spectrum solve_stability(const FlowProblem& p, const FlowGrid& g, const std::vec
     Mode mode;
     mode.re = kr, mode.im = ki, mode.residual = error;
     mode.sector = sector(g, real, imag);
-    if (std::max(field_content(g, real, 0), field_content(g, imag, 0)) > 1e-6) mode.conserved = "particle number";
-    else if (periodic_box && std::max({field_content(g, real, 1), field_content(g, imag, 1), field_content(g, real, 2),
-                                       field_content(g, imag, 2)}) > 1e-6)
+    if (std::max(field_content(g, real, "n"), field_content(g, imag, "n")) > 1e-6) mode.conserved = "particle number";
+    else if (periodic_box && std::max({field_content(g, real, "u_x"), field_content(g, imag, "u_x"),
+                                       field_content(g, real, "u_y"), field_content(g, imag, "u_y")}) > 1e-6)
       mode.conserved = "momentum";
     mode.real = centred_fields(g, real);
     mode.imag = centred_fields(g, imag);
@@ -195,11 +195,17 @@ nlohmann::json spectrum_json(const Spectrum& s) {
 FieldSet spectrum_fields(const Spectrum& s, const Case& c, const FlowGrid& g, const std::vector<double>& base, int count) {
   FieldSet set{{g.nx, g.ny, c.derived.L_sigma, c.derived.L_sigma, c.derived.lambda_sigma}, {}, c.parameters, {}};
   std::vector<double> n(static_cast<std::size_t>(g.nx) * g.ny), T(n.size());
-  for (std::size_t cell = 0; cell < n.size(); ++cell)
-    n[cell] = base[4 * cell] * c.derived.number_density, T[cell] = base[4 * cell + 3];
+  const auto density = static_cast<std::size_t>(g.field("n")), temperature = static_cast<std::size_t>(g.field("T"));
+  for (std::size_t cell = 0; cell < n.size(); ++cell) {
+    const std::size_t first = cell * static_cast<std::size_t>(g.fields);
+    n[cell] = base[first + density] * c.derived.number_density, T[cell] = base[first + temperature];
+  }
   set.fields.push_back({"n", "sigma^-2", n, {}});
   set.fields.push_back({"T", "T0", T, {}});
-  static const char* const names[4] = {"n", "ux", "uy", "T"};
+  // The names and units of a mode's centred fields in stability.h5.
+  std::array<const char*, navier_stokes_unknowns.size()> names{}, units{};
+  names[centred_n] = "n", names[centred_u_x] = "ux", names[centred_u_y] = "uy", names[centred_T] = "T";
+  units[centred_n] = "n_bar", units[centred_u_x] = units[centred_u_y] = "sqrt(T0/m)", units[centred_T] = "T0";
   int written = 0;
   for (const auto& m : s.modes) {
     if (!m.conserved.empty() || m.im < 0 || written == count) continue;  // a conjugate adds nothing
@@ -207,15 +213,16 @@ FieldSet spectrum_fields(const Spectrum& s, const Case& c, const FlowGrid& g, co
     for (int part = 0; part < 2; ++part) {
       const auto& f = part == 0 ? m.real : m.imag;
       for (std::size_t cell = 0; cell < n.size(); ++cell)
-        flow = std::max(flow, std::hypot(f[1][cell], f[2][cell])), heat = std::max(heat, std::abs(f[3][cell]));
+        flow = std::max(flow, std::hypot(f[centred_u_x][cell], f[centred_u_y][cell])),
+        heat = std::max(heat, std::abs(f[centred_T][cell]));
     }
     const double scale = flow > 1e-12 * heat ? 1.0 / flow : 1.0 / heat;
     for (int part = 0; part < (m.im != 0.0 ? 2 : 1); ++part)
-      for (int field = 0; field < 4; ++field) {
+      for (std::size_t field = 0; field < names.size(); ++field) {
         std::vector<double> v = (part == 0 ? m.real : m.imag)[field];
         for (double& x : v) x *= scale;
-        set.fields.push_back({fmt::format("mode{}_{}_{}", written, names[field], part == 0 ? "re" : "im"),
-                              field == 0 ? "n_bar" : field == 3 ? "T0" : "sqrt(T0/m)", std::move(v), {}});
+        set.fields.push_back(
+            {fmt::format("mode{}_{}_{}", written, names[field], part == 0 ? "re" : "im"), units[field], std::move(v), {}});
       }
     set.parameters[fmt::format("mode{}", written)] = {{"re", m.re}, {"im", m.im}, {"sector", m.sector}};
     ++written;

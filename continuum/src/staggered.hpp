@@ -18,8 +18,14 @@ class Staggered {
       : p_(p), g_(g), read_(read), hx_(p.Lx / g.nx), hy_(p.Ly / g.ny), px_(p.walls[0] == WallKind::periodic),
         py_(p.walls[1] == WallKind::periodic) {}
 
-  S n(int i, int j) const { return get(0, i, j); }
-  S T(int i, int j) const { return get(3, i, j); }
+  // The hydrodynamic fields, numbered alike in every model's table (flow_unknowns.hpp).
+  static constexpr int n_field = field_of(navier_stokes_unknowns, "n"),
+                       u_x_field = field_of(navier_stokes_unknowns, "u_x"),
+                       u_y_field = field_of(navier_stokes_unknowns, "u_y"),
+                       T_field = field_of(navier_stokes_unknowns, "T");
+
+  S n(int i, int j) const { return get(n_field, i, j); }
+  S T(int i, int j) const { return get(T_field, i, j); }
   S pressure(int i, int j) const { return n(i, j) * T(i, j); }
 
  protected:

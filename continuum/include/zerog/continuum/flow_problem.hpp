@@ -1,6 +1,6 @@
 #pragma once
 // The continuum models of a dilute gas of smooth inelastic disks (d = 2): granular
-// Navier-Stokes (physics reference section 3) and Grad's 13-moment equations (the traceless
+// Navier-Stokes (docs/physics.md section 3) and Grad's 13-moment equations (the traceless
 // stress and the heat flux as unknowns), both discretised with finite volumes on a staggered
 // (MAC) grid: scalars and sigma_xx at cell centres, u_x and q_x on the vertical faces, u_y and
 // q_y on the horizontal ones, sigma_xy at the corners (no checkerboard modes, u_n = 0 exactly
@@ -12,8 +12,11 @@
 // lambda / sqrt(T0/m) inside; `rate_unit` converts rates to 1/tau.
 #include <array>
 #include <functional>
+#include <span>
+#include <string_view>
 #include <vector>
 
+#include "zerog/continuum/flow_unknowns.hpp"
 #include "zerog/core/case.hpp"
 #include "zerog/core/coefficients.hpp"
 
@@ -73,17 +76,24 @@ struct FlowProblem {
   FlowGrid grid(const std::array<int, 2>& cells) const;
 };
 
-/// The unknowns of a grid, q[fields (j nx + i) + field], field: 0 n, 1 u_x on the left face
-/// of cell (i, j), 2 u_y on its bottom face, 3 T; with 8 fields (Grad13) also 4 sigma_xx at the
-/// centre, 5 sigma_xy at the bottom-left corner, 6 q_x on the left face, 7 q_y on the bottom
-/// face. A face or corner on a wall holds its wall condition.
+/// The unknowns of a grid, q[fields (j nx + i) + field], in the order of the model's table
+/// (flow_unknowns.hpp: names, positions, mirror signs, mass entries, start sources); a field
+/// number is looked up by name, `g.field("T")`.
 struct FlowGrid {
-  int nx = 4, ny = 4;
-  int fields = 4;
+  FlowGrid(int cells_x, int cells_y, std::span<const Unknown> table = navier_stokes_unknowns)
+      : nx(cells_x), ny(cells_y), fields(static_cast<int>(table.size())), unknowns(table) {}
+  int nx, ny;
+  int fields;  ///< unknowns a cell
+  std::span<const Unknown> unknowns;
   std::size_t size() const { return static_cast<std::size_t>(fields) * nx * ny; }
   std::size_t index(int field, int i, int j) const {
     return static_cast<std::size_t>(fields) * (static_cast<std::size_t>(j) * nx + i) + field;
   }
+  bool has(std::string_view name) const { return find_field(unknowns, name) >= 0; }
+  /// The field number of `name`; std::logic_error when the grid has no such unknown.
+  int field(std::string_view name) const;
+  /// The same grid laid out for other unknowns (a Navier-Stokes start of a 13-moment grid).
+  FlowGrid with(std::span<const Unknown> table) const { return {nx, ny, table}; }
 };
 
 /// F(q) on every row (B dq/dt = F).

@@ -23,8 +23,10 @@ struct Mode {
   /// the family of base states) or, in a fully periodic box, "momentum" (a moving frame).
   /// Such modes are reported but are not perturbations of the state at fixed N and frame.
   std::string conserved;
-  /// The real and imaginary parts at cell centres, [ny][nx]: n', u'_x, u'_y, T'.
-  std::array<std::vector<double>, 4> real, imag;
+  /// The real and imaginary parts at cell centres, [ny][nx], of the fields of
+  /// navier_stokes_unknowns in its order (n', u'_x, u'_y, T'): T' is
+  /// real[field_of(navier_stokes_unknowns, "T")].
+  std::array<std::vector<double>, navier_stokes_unknowns.size()> real, imag;
 };
 
 struct Spectrum {
