@@ -3,13 +3,13 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <filesystem>
 #include <functional>
+#include <span>
 
 #include <fmt/format.h>
 #include <petscsnes.h>
 
-#include "assembly.hpp"
+#include "flow_operator.hpp"
 #include "models.hpp"
 #include "zerog/continuum/petsc_environment.hpp"
 #include "zerog/core/errors.hpp"
@@ -19,21 +19,14 @@ namespace {
 
 void check(PetscErrorCode code, const char* what) { check_petsc(code, what); }
 
-/// Newton on the steady rows of F, the first mass row replaced by the particle number
-/// (the mass rows sum to zero, so one of them is redundant): mean(n) - mean_density = 0.
+/// Newton on the steady rows of F (FlowOperator::Rows::steady: the particle number fixed).
 class SteadySolver {
  public:
   SteadySolver(const FlowProblem& p, const FlowGrid& g, const std::vector<double>& q)
-      : p_(p), g_(g), density_(g.field("n")), temperature_(g.field("T")) {
-    sparsity_ = flow_sparsity(p, g, q);
-    if (sparsity_.start == 0 && sparsity_.end > 0) {  // the particle-number row reads every density
-      auto& row = sparsity_.columns.front();
-      row.clear();
-      for (std::size_t c = 0; c < g.size(); c += g.fields) row.push_back(static_cast<PetscInt>(c + density_));
-    }
-    J_ = preallocated_matrix(sparsity_, static_cast<PetscInt>(g.size()));
+      : op_(p, g, FlowOperator::Rows::steady) {
+    op_.sparsity(q);
+    J_ = op_.matrix();
     check(MatCreateVecs(J_, &x_, &f_), "MatCreateVecs");
-    check(VecScatterCreateToAll(x_, &scatter_, &all_), "VecScatterCreateToAll");
     check(SNESCreate(PETSC_COMM_WORLD, &snes_), "SNESCreate");
     check(SNESSetOptionsPrefix(snes_, "flow_"), "SNESSetOptionsPrefix");
     check(SNESSetFunction(snes_, f_, residual_callback, this), "SNESSetFunction");
@@ -48,16 +41,15 @@ class SteadySolver {
   SteadySolver& operator=(const SteadySolver&) = delete;
   ~SteadySolver() {
     SNESDestroy(&snes_);
-    VecScatterDestroy(&scatter_);
-    VecDestroy(&all_), VecDestroy(&x_), VecDestroy(&f_);
+    VecDestroy(&x_), VecDestroy(&f_);
     MatDestroy(&J_);
   }
 
-  FlowProblem& problem() { return p_; }
+  FlowProblem& problem() { return op_.problem(); }
 
   /// Newton from q; on success q holds the solution.
   bool solve(std::vector<double>& q, FlowSolution& counts) {
-    for (PetscInt r = sparsity_.start; r < sparsity_.end; ++r)
+    for (PetscInt r = op_.start(); r < op_.end(); ++r)
       check(VecSetValue(x_, r, q[static_cast<std::size_t>(r)], INSERT_VALUES), "VecSetValue");
     check(VecAssemblyBegin(x_), "VecAssemblyBegin");
     check(VecAssemblyEnd(x_), "VecAssemblyEnd");
@@ -69,85 +61,46 @@ class SteadySolver {
     SNESGetLinearSolveIterations(snes_, &lits);
     counts.newton_iterations += static_cast<int>(its), counts.linear_iterations += static_cast<int>(lits);
     if (reason <= 0) return false;
-    const auto x = gathered(x_);
-    if (!physical(x)) return false;
+    const auto x = op_.gather(x_);
+    if (!op_.in_domain(x)) return false;
     q = x;
     return true;
   }
 
   /// max |row| at q.
   double residual_norm(const std::vector<double>& q) const {
+    std::vector<double> F(static_cast<std::size_t>(op_.end() - op_.start()));
+    op_.residual(q, F);
     double local = 0, global = 0;
-    for (PetscInt r = sparsity_.start; r < sparsity_.end; ++r) local = std::max(local, std::abs(row(q, r)));
+    for (double f : F) local = std::max(local, std::abs(f));
     MPI_Allreduce(&local, &global, 1, MPI_DOUBLE, MPI_MAX, PETSC_COMM_WORLD);
     return global;
   }
 
  private:
-  std::vector<double> gathered(Vec v) const {
-    check(VecScatterBegin(scatter_, v, all_, INSERT_VALUES, SCATTER_FORWARD), "VecScatterBegin");
-    check(VecScatterEnd(scatter_, v, all_, INSERT_VALUES, SCATTER_FORWARD), "VecScatterEnd");
-    const PetscScalar* a = nullptr;
-    check(VecGetArrayRead(all_, &a), "VecGetArrayRead");
-    std::vector<double> out(a, a + g_.size());
-    check(VecRestoreArrayRead(all_, &a), "VecRestoreArrayRead");
-    return out;
-  }
-  bool physical(const std::vector<double>& q) const {
-    for (std::size_t c = 0; c < q.size(); c += g_.fields)
-      if (!(q[c + density_] > 0.0 && q[c + temperature_] > 0.0)) return false;
-    return true;
-  }
-  double row(const std::vector<double>& q, PetscInt r) const {
-    if (r == 0) {
-      double mean = 0;
-      for (std::size_t c = 0; c < q.size(); c += g_.fields) mean += q[c + density_];
-      return mean / (static_cast<double>(g_.nx) * g_.ny) - p_.mean_density;
-    }
-    auto read = [&](std::size_t index) { return q[index]; };
-    return with_model<double>(p_, g_, read, [&](const auto& eq) { return eq.row(static_cast<std::size_t>(r)); });
-  }
-
   static PetscErrorCode residual_callback(SNES snes, Vec x, Vec f, void* context) {
     auto& self = *static_cast<SteadySolver*>(context);
-    const auto q = self.gathered(x);
+    const auto q = self.op_.gather(x);
     // A step that leaves n or T non-positive is outside the equations' domain: the line
     // search shortens it.
-    int bad = self.physical(q) ? 0 : 1, any = 0;
+    int bad = self.op_.in_domain(q) ? 0 : 1, any = 0;
     MPI_Allreduce(&bad, &any, 1, MPI_INT, MPI_MAX, PETSC_COMM_WORLD);
     if (any) return SNESSetFunctionDomainError(snes);
     PetscScalar* out = nullptr;
     PetscCall(VecGetArray(f, &out));
-    for (PetscInt r = self.sparsity_.start; r < self.sparsity_.end; ++r) out[r - self.sparsity_.start] = self.row(q, r);
+    self.op_.residual(q, std::span<double>(out, static_cast<std::size_t>(self.op_.end() - self.op_.start())));
     PetscCall(VecRestoreArray(f, &out));
     return 0;
   }
 
   static PetscErrorCode jacobian_callback(SNES, Vec x, Mat J, Mat, void* context) {
     auto& self = *static_cast<SteadySolver*>(context);
-    const auto q = self.gathered(x);
-    std::vector<double> values;
-    for (PetscInt r = self.sparsity_.start; r < self.sparsity_.end; ++r) {
-      const auto& columns = self.sparsity_.columns[static_cast<std::size_t>(r - self.sparsity_.start)];
-      if (r == 0)
-        values.assign(columns.size(), 1.0 / (static_cast<double>(self.g_.nx) * self.g_.ny));
-      else
-        jacobian_row(self.p_, self.g_, q, static_cast<std::size_t>(r), columns, values);
-      PetscCall(
-          MatSetValues(J, 1, &r, static_cast<PetscInt>(columns.size()), columns.data(), values.data(), INSERT_VALUES));
-    }
-    PetscCall(MatAssemblyBegin(J, MAT_FINAL_ASSEMBLY));
-    PetscCall(MatAssemblyEnd(J, MAT_FINAL_ASSEMBLY));
-    return 0;
+    return self.op_.assemble(J, self.op_.gather(x));
   }
 
-  FlowProblem p_;
-  FlowGrid g_;
-  std::size_t density_, temperature_;  ///< the fields n and T
-  Sparsity sparsity_;
+  FlowOperator op_;
   Mat J_ = nullptr;
-  Vec x_ = nullptr, f_ = nullptr, all_ = nullptr;
-  VecScatter scatter_ = nullptr;
+  Vec x_ = nullptr, f_ = nullptr;
   SNES snes_ = nullptr;
 };
 
@@ -244,59 +197,6 @@ FlowSolution solve_flow(const FlowProblem& p, const Case& c, const FlowGrid& g, 
     continue_in_gravity(solver, q);
   }
   return finish(solver, q);
-}
-
-std::vector<double> flow_start_from(const FlowGrid& g, const FieldSet& earlier, const std::string& source) {
-  const FieldGrid& e = earlier.grid;
-  auto field = [&](const char* name) -> const std::vector<double>& {
-    const Field* f = earlier.find(name);
-    if (!f || f->value.size() != e.cells() || e.nx < 2 || e.ny < 2)
-      throw InputError(fmt::format("{}: no field \"{}\" on a grid of at least 2 x 2 cells (a flow.h5 of zerog flow "
-                                   "is accepted)",
-                                   source, name));
-    return f->value;
-  };
-  const auto& n = field("n");
-  // Every field a start reads must be there, whether this grid's unknowns use it or not (the
-  // file is a flow.h5 of zerog flow).
-  for (const char* name : {"u_x", "u_y", "T", "P_xx", "P_xy", "P_yy", "q_x", "q_y"}) field(name);
-  double n_mean = 0;
-  for (double v : n) n_mean += v / static_cast<double>(n.size());
-  if (!(n_mean > 0)) throw InputError(fmt::format("{}: the density is not positive", source));
-  // Cell-centred values at fractional position (x, y) of the box.
-  auto at = [&](const std::vector<double>& v, double x, double y) {
-    const double fx = std::clamp(x * e.nx - 0.5, 0.0, e.nx - 1.0), fy = std::clamp(y * e.ny - 0.5, 0.0, e.ny - 1.0);
-    const int i = std::min(static_cast<int>(fx), e.nx - 2), j = std::min(static_cast<int>(fy), e.ny - 2);
-    const double a = fx - i, b = fy - j;
-    return (1 - a) * (1 - b) * v[e.index(i, j)] + a * (1 - b) * v[e.index(i + 1, j)] +
-           (1 - a) * b * v[e.index(i, j + 1)] + a * b * v[e.index(i + 1, j + 1)];
-  };
-  std::vector<double> q(g.size(), 0.0);
-  for (int f = 0; f < g.fields; ++f) {
-    const StartSource& from = g.unknowns[f].start;
-    const auto& value = field(from.field);
-    const std::vector<double>* minus = from.minus ? &field(from.minus) : nullptr;
-    // The unknown's place in cell (i, j): its centre, left face, bottom face or bottom-left corner.
-    const bool on_x_face = on_x_line(g.unknowns[f].position), on_y_face = on_y_line(g.unknowns[f].position);
-    for (int j = 0; j < g.ny; ++j)
-      for (int i = 0; i < g.nx; ++i) {
-        const double x = on_x_face ? double(i) / g.nx : (i + 0.5) / g.nx;
-        const double y = on_y_face ? double(j) / g.ny : (j + 0.5) / g.ny;
-        double v = at(value, x, y);
-        if (minus) v -= at(*minus, x, y);
-        v *= from.factor;
-        if (from.per_mean_density) v /= n_mean;
-        q[g.index(f, i, j)] = v;
-      }
-  }
-  return q;
-}
-
-std::vector<double> flow_start_from_folder(const FlowGrid& g, const std::string& dir) {
-  const auto file = std::filesystem::path(dir) / "flow.h5";
-  if (!std::filesystem::is_regular_file(file))
-    throw InputError(fmt::format("--start {}: no flow.h5 there; accepted: the output folder of zerog flow", dir));
-  return flow_start_from(g, read_field_file(file), "--start " + file.string());
 }
 
 std::vector<double> steady_state(const FlowProblem& p, const Case& c, const FlowGrid& g,

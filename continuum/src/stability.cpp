@@ -9,7 +9,7 @@
 #include <petscmat.h>
 #include <slepceps.h>
 
-#include "assembly.hpp"
+#include "flow_operator.hpp"
 #include "zerog/continuum/petsc_environment.hpp"
 #include "zerog/core/errors.hpp"
 
@@ -18,51 +18,17 @@ namespace {
 
 void check(PetscErrorCode code, const char* what) { check_petsc(code, what); }
 
-Mat assemble_diagonal(const std::vector<double>& diagonal) {
-  const auto size = static_cast<PetscInt>(diagonal.size());
-  const auto [start, end] = owned_rows(size);
-  Mat B = nullptr;
-  check(MatCreate(PETSC_COMM_WORLD, &B), "MatCreate");
-  check(MatSetSizes(B, end - start, end - start, size, size), "MatSetSizes");
-  check(MatSetType(B, MATAIJ), "MatSetType");
-  check(MatSeqAIJSetPreallocation(B, 1, nullptr), "MatSeqAIJSetPreallocation");
-  check(MatMPIAIJSetPreallocation(B, 1, nullptr, 0, nullptr), "MatMPIAIJSetPreallocation");
-  for (PetscInt r = start; r < end; ++r)
-    check(MatSetValue(B, r, r, diagonal[static_cast<std::size_t>(r)], INSERT_VALUES), "MatSetValue");
-  check(MatAssemblyBegin(B, MAT_FINAL_ASSEMBLY), "MatAssemblyBegin");
-  check(MatAssemblyEnd(B, MAT_FINAL_ASSEMBLY), "MatAssemblyEnd");
-  return B;
-}
-
-/// The mirror image of a mode under x -> Lx - x (axis 0) or y -> Ly - y (axis 1): every field
-/// moves with its position (centres, faces, corners) and takes its mirror sign (flow_unknowns.hpp).
-std::vector<double> reflect(const FlowGrid& g, const std::vector<double>& q, int axis) {
-  std::vector<double> r(q.size());
-  for (int j = 0; j < g.ny; ++j)
-    for (int i = 0; i < g.nx; ++i) {
-      const int mi = axis == 0 ? g.nx - 1 - i : i, mj = axis == 1 ? g.ny - 1 - j : j;
-      // Faces and corners: index i mirrors onto nx - i (a wall maps to the other wall).
-      const int fi = axis == 0 ? (g.nx - i) % g.nx : i, fj = axis == 1 ? (g.ny - j) % g.ny : j;
-      for (int field = 0; field < g.fields; ++field) {
-        const Unknown& u = g.unknowns[field];
-        const int from_i = on_x_line(u.position) ? fi : mi, from_j = on_y_line(u.position) ? fj : mj;
-        r[g.index(field, i, j)] = u.mirror[axis] * q[g.index(field, from_i, from_j)];
-      }
-    }
-  return r;
-}
-
 double dot(const std::vector<double>& a, const std::vector<double>& b) {
   double s = 0;
   for (std::size_t k = 0; k < a.size(); ++k) s += a[k] * b[k];
   return s;
 }
 
-std::string sector(const FlowGrid& g, const std::vector<double>& xr, const std::vector<double>& xi) {
+std::string sector(const FlowOperator& op, const std::vector<double>& xr, const std::vector<double>& xi) {
   const double norm = dot(xr, xr) + dot(xi, xi);
   std::string name;
   for (int axis : {0, 1}) {
-    const double parity = (dot(xr, reflect(g, xr, axis)) + dot(xi, reflect(g, xi, axis))) / norm;
+    const double parity = (dot(xr, op.reflect(xr, axis)) + dot(xi, op.reflect(xi, axis))) / norm;
     if (std::abs(std::abs(parity) - 1.0) > 1e-3) return "mixed";
     name += fmt::format("{}{}-{}", axis == 0 ? "" : " ", parity > 0 ? "even" : "odd", axis == 0 ? "x" : "y");
   }
@@ -106,11 +72,11 @@ double field_content(const FlowGrid& g, const std::vector<double>& q, const char
 }  // namespace
 
 Spectrum solve_stability(const FlowProblem& p, const FlowGrid& g, const std::vector<double>& base, int nev) {
-  check_flow_grid(p, g);
+  FlowOperator op(p, g);
   const auto start_time = std::chrono::steady_clock::now();
   // A in 1/tau, so that eigenvalues and the -stab_eps_target option are growth rates in 1/tau.
-  Mat A = assemble_jacobian(p, g, base, p.rate_unit);
-  Mat B = assemble_diagonal(flow_mass(p, g, base));
+  Mat A = op.jacobian(base, p.rate_unit);
+  Mat B = op.mass_matrix(base);
 
   EPS eps = nullptr;
   check(EPSCreate(PETSC_COMM_WORLD, &eps), "EPSCreate");
@@ -152,11 +118,11 @@ Spectrum solve_stability(const FlowProblem& p, const FlowGrid& g, const std::vec
     PetscReal error = 0;
     check(EPSGetEigenpair(eps, k, &kr, &ki, xr, xi), "EPSGetEigenpair");
     check(EPSComputeError(eps, k, EPS_ERROR_RELATIVE, &error), "EPSComputeError");
-    const auto real = gather(xr);
-    const auto imag = ki != 0.0 ? gather(xi) : std::vector<double>(real.size(), 0.0);
+    const auto real = op.gather(xr);
+    const auto imag = ki != 0.0 ? op.gather(xi) : std::vector<double>(real.size(), 0.0);
     Mode mode;
     mode.re = kr, mode.im = ki, mode.residual = error;
-    mode.sector = sector(g, real, imag);
+    mode.sector = sector(op, real, imag);
     if (std::max(field_content(g, real, "n"), field_content(g, imag, "n")) > 1e-6) mode.conserved = "particle number";
     else if (periodic_box && std::max({field_content(g, real, "u_x"), field_content(g, imag, "u_x"),
                                        field_content(g, real, "u_y"), field_content(g, imag, "u_y")}) > 1e-6)
