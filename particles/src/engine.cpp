@@ -12,35 +12,16 @@
 
 #include "zerog/core/errors.hpp"
 #include "binary_io.hpp"
+#include "cell_cost.hpp"
 
 namespace zerog::particles {
 namespace {
 
-/// Cells of at most this many disks are scanned inline, without the vector kernel.
-constexpr std::int32_t kScalarScan = 2;
-/// Cost model of the cell size and storage. Prices of arrays: an event's fixed cost (queue
-/// update, boundary time, state update, a crossing's move between cells), a cell visit, one
-/// inline (scalar) prediction, a kernel call and its padding to whole blocks, each slot 1.
-/// Prices of lists: a pair event's and a crossing's fixed costs (relinking included), a
-/// cell visit (its list head, often a mispredicted branch), one prediction (a disk's record).
-struct ArraysPrices {
-  double event, visit, scalar_prediction, kernel_call, kernel_padding;
-};
-struct ListsPrices {
-  double event, crossing, visit, prediction;
-};
-/// The side in arrays: fitted to instruction counts of bench/engine_bench over cell sides, in
-/// kernel predictions; it picks 78 sigma at packing fraction 1e-3 (best measured ~90, flat)
-/// and 2.5 sigma at 0.1 (best measured 2-2.5).
-constexpr ArraysPrices kArraysWork{43, 1, 4, 3, 2};
-/// Arrays against lists: fitted to the measured times per collision of bench/engine_bench
-/// (a), (c), (e) and of elastic periodic gases at packing fractions 0.02 and 0.005 over cell
-/// sides 1.05 to 138 sigma, each storage, in units of about 2 ns (a kernel slot's cost, held
-/// there: free, the fit makes it 0.5 ns). The fit cannot tell a pair event's fixed cost in
-/// lists from its nine visits and puts it in the visits; (b), whose 220 disks stay in the
-/// core's cache, is left out of the lists' fit. 14 % and 6 % rms; docs/particles.md.
-constexpr ArraysPrices kArraysTime{75.1, 8.3, 8.6, 0, 2};
-constexpr ListsPrices kListsTime{0, 23.0, 17.3, 4.6};
+using cell_cost::ipow;
+using cell_cost::kMaxCellsPerDisk;
+using cell_cost::kScalarScan;
+using cell_cost::kSkinFraction;
+
 /// The cell side is re-chosen every kAdaptEventsPerDisk * N events, among sides within a
 /// factor kAdaptRange of the present one, and changed only if the model expects a gain of
 /// more than kAdaptGain.
@@ -49,24 +30,20 @@ constexpr std::uint64_t kAdaptEventsPerDisk = 32;
 /// be far from the present one (a clustered gas runs in arrays of about 3 sigma or in lists
 /// of about 1 sigma, with dearer sides between).
 constexpr std::uint64_t kWideAdaptEvery = 8;
-constexpr double kAdaptRange = 2.0, kAdaptStep = 1.1, kAdaptGain = 0.1;
+constexpr double kAdaptRange = 2.0;
 /// The kernel scans whole blocks of this many slots: cells of more than kScalarScan disks
 /// have room for whole blocks.
 constexpr std::int32_t kCellBlock = 4;
 /// What unused slots hold: the kernel's comparisons with NaN fail, so they never collide.
 constexpr double kUnused = std::numeric_limits<double>::quiet_NaN();
-/// A disk leaves its cell only once it is this fraction of (side - sigma) past the cell's
-/// edge: a disk near an edge no longer crosses back and forth. Below 1/2, disks of cells
-/// that are not neighbours stay more than sigma apart, so 3^d cells still hold every
-/// possible partner.
-constexpr double kSkinFraction = 0.4;
 /// The arena holds at most ~48 doubles a disk (room in every cell, and as much again
 /// before a packing), addressed with 32 bits: kMaxParticleDisks (core, where the case
 /// rules refuse more).
 constexpr std::int64_t kMaxDisks = kMaxParticleDisks;
-/// At most this many cells per disk: bounds the memory of the grid (arrays: 12 bytes an
-/// empty cell; lists: 4 bytes, and at most kMaxListCells in all).
-constexpr double kMaxCellsPerDisk = 128, kMaxListCellsPerDisk = 1024, kMaxListCells = 1 << 26;
+/// At most kMaxCellsPerDisk (cell_cost.hpp) cells per disk in arrays, this many in lists:
+/// bounds the memory of the grid (arrays: 12 bytes an empty cell; lists: 4 bytes, and at
+/// most kMaxListCells in all).
+constexpr double kMaxListCellsPerDisk = 1024, kMaxListCells = 1 << 26;
 /// Collisions of one disk less than this many mean free times apart count as rapid; a
 /// thousand in a row is inelastic collapse.
 constexpr double kCollapseFreeTimes = 1e-9;
@@ -85,12 +62,6 @@ std::size_t capacity_class(std::int32_t capacity) {
 template <typename T>
 void release(std::vector<T>& v) {
   std::vector<T>().swap(v);
-}
-
-int ipow(int base, int exponent) {
-  int p = 1;
-  for (int k = 0; k < exponent; ++k) p *= base;
-  return p;
 }
 
 /// Earliest t >= 0 with x + v t + acc t^2 / 2 = b, for a boundary b above x (x may sit
@@ -563,121 +534,32 @@ void Engine::place_disks() {
 }
 
 Engine::Grid Engine::grid_for_cost(int fewest, int most, bool keep_unless_gain) const {
-  // Expected work per unit time of a grid of m cells a side, at each storage's prices: every
-  // velocity change scans the 3^d cells around the disk, every crossing the 3^(d-1) that
-  // became neighbours. A disk crosses cell boundaries at about its speed over the side
-  // when its free path is long; a short one would make it cross back and forth, which the
-  // skin stops: then it needs about side + 2 skin between crossings.
   // Event rates are those measured since the last choice, or the uniform gas's at start.
   const auto n = static_cast<std::int32_t>(disks_.size());
   const double elapsed = time() - adapted_at_;
   const double density = static_cast<double>(n) / std::pow(settings_.L, kDim);
   const double phi = density * std::numbers::pi / 4.0;
   const double chi = (1.0 - 7.0 * phi / 16.0) / ((1.0 - phi) * (1.0 - phi));  // Henderson
-  std::vector<double> rate(static_cast<std::size_t>(n)), speed(static_cast<std::size_t>(n));
-  std::vector<Vec> r(static_cast<std::size_t>(n));
+  cell_cost::Gas gas;
+  gas.L = settings_.L;
+  gas.positions.resize(static_cast<std::size_t>(n));
+  gas.speeds.resize(static_cast<std::size_t>(n));
+  gas.rates.resize(static_cast<std::size_t>(n));
   for (std::int32_t i = 0; i < n; ++i) {
-    r[i] = position(i);
+    gas.positions[i] = position(i);
     const Vec v = velocity(i);
-    speed[i] = 0;
-    for (int a = 0; a < kDim; ++a) speed[i] += std::abs(v[a]);
-    rate[i] = elapsed > 0 ? static_cast<std::uint32_t>(collisions_[i] - collisions_at_adapt_[i]) / elapsed
-                          : 2.0 * std::sqrt(std::numbers::pi) * density * chi * std::sqrt(settings_.T_initial);
+    gas.speeds[i] = 0;
+    for (int a = 0; a < kDim; ++a) gas.speeds[i] += std::abs(v[a]);
+    gas.rates[i] = elapsed > 0 ? static_cast<std::uint32_t>(collisions_[i] - collisions_at_adapt_[i]) / elapsed
+                               : 2.0 * std::sqrt(std::numbers::pi) * density * chi * std::sqrt(settings_.T_initial);
   }
-  const double full = ipow(3, kDim), layer = ipow(3, kDim - 1);
-  // How many disks share each disk's cell in a candidate grid: counted in a table when the
-  // grid has at most kMaxCellsPerDisk cells a disk, by sorting otherwise (lists may have
-  // far more cells than disks).
-  std::vector<std::pair<std::int64_t, std::int32_t>> in_cell;
-  std::vector<std::int32_t> sharing(static_cast<std::size_t>(n)), count;
-  std::vector<std::int64_t> cell(static_cast<std::size_t>(n));
-  auto occupancy = [&](int m) {
-    const double side = settings_.L / m;
-    for (std::int32_t i = 0; i < n; ++i) {
-      std::int64_t k = 0;
-      for (int a = kDim - 1; a >= 0; --a) k = k * m + std::clamp(static_cast<int>(r[i][a] / side), 0, m - 1);
-      cell[i] = k;
-    }
-    const double cells = std::pow(static_cast<double>(m), kDim);
-    if (cells <= kMaxCellsPerDisk * std::max(n, 1)) {
-      count.assign(static_cast<std::size_t>(cells), 0);
-      for (std::int32_t i = 0; i < n; ++i) ++count[cell[i]];
-      for (std::int32_t i = 0; i < n; ++i) sharing[i] = count[cell[i]];
-      return;
-    }
-    in_cell.resize(static_cast<std::size_t>(n));
-    for (std::int32_t i = 0; i < n; ++i) in_cell[i] = {cell[i], i};
-    std::sort(in_cell.begin(), in_cell.end());
-    for (std::int32_t first = 0, last = 0; first < n; first = last) {
-      while (last < n && in_cell[last].first == in_cell[first].first) ++last;
-      for (std::int32_t k = first; k < last; ++k) sharing[in_cell[k].second] = last - first;
-    }
-  };
-  // Expected work of a grid of m cells a side, for the occupancy last computed.
-  auto work = [&](int m, auto&& price_of_disk) {
-    const double side = settings_.L / m, skin = kSkinFraction * std::max(side - 1.0, 0.0);
-    double total = 0;
-    for (std::int32_t i = 0; i < n; ++i) {
-      // The disk's own cell stands for its neighbours: the others in it are distributed as
-      // the disks in a neighbour cell are.
-      const std::int32_t others = sharing[i] - 1;
-      const double free_path = rate[i] > 0 ? speed[i] / rate[i] : kNever;
-      const double crossings = speed[i] / (side + 2.0 * skin * side / (side + free_path));
-      total += price_of_disk(others, rate[i], crossings);
-    }
-    return total;
-  };
-  auto in_arrays = [&](int m, const ArraysPrices& price) {
-    return work(m, [&](std::int32_t others, double velocity_changes, double crossings) {
-      const double scan = price.visit + (others <= kScalarScan ? price.scalar_prediction * others
-                                                               : price.kernel_call + price.kernel_padding + others);
-      return velocity_changes * (price.event + full * scan) + crossings * (price.event + layer * scan);
-    });
-  };
-  auto in_lists = [&](int m) {
-    return work(m, [&](std::int32_t others, double velocity_changes, double crossings) {
-      const double scan = kListsTime.visit + kListsTime.prediction * others;
-      return velocity_changes * (kListsTime.event + full * scan) + crossings * (kListsTime.crossing + layer * scan);
-    });
-  };
   const bool fixed = settings_.cell_size > 0;  // a side the settings fix: either storage, whatever its memory
   const auto allowed = [&](int m, CellStorage storage) {
     return (settings_.storage == CellStorage::automatic || settings_.storage == storage) &&
            (fixed || m <= max_cells_per_side_[storage == CellStorage::lists]);
   };
-  // The best side of each storage (arrays by their work, lists by their time), then the
-  // storage of the shorter time.
-  struct Choice {
-    int cells = -1;
-    double work = kNever, time = kNever;
-  };
-  Choice arrays, lists;
-  int last = -1;
-  for (double m = fewest; m < most + 0.5; m *= kAdaptStep) {
-    const int candidate = static_cast<int>(std::lround(m));
-    if (candidate == last) continue;
-    last = candidate;
-    occupancy(candidate);
-    if (allowed(candidate, CellStorage::arrays)) {
-      const double w = in_arrays(candidate, kArraysWork);
-      if (w < arrays.work) arrays = {candidate, w, in_arrays(candidate, kArraysTime)};
-    }
-    if (allowed(candidate, CellStorage::lists)) {
-      const double t = in_lists(candidate);
-      if (t < lists.time) lists = {candidate, t, t};
-    }
-  }
-  if (arrays.cells < 0 && lists.cells < 0) return {cells_, storage_};
-  const bool lists_faster = lists.time < arrays.time;
-  const Grid best{lists_faster ? lists.cells : arrays.cells, lists_faster ? CellStorage::lists : CellStorage::arrays};
-  if (!keep_unless_gain) return best;
-  occupancy(cells_);
-  const bool both_arrays = best.storage == CellStorage::arrays && storage_ == CellStorage::arrays;
-  const double now_cost = both_arrays                       ? in_arrays(cells_, kArraysWork)
-                          : storage_ == CellStorage::arrays ? in_arrays(cells_, kArraysTime)
-                                                            : in_lists(cells_);
-  const double best_cost = both_arrays ? arrays.work : lists_faster ? lists.time : arrays.time;
-  return best_cost > (1.0 - kAdaptGain) * now_cost ? Grid{cells_, storage_} : best;
+  const auto present = keep_unless_gain ? std::optional<Grid>(Grid{cells_, storage_}) : std::nullopt;
+  return cell_cost::choose_grid(gas, fewest, most, allowed, present).value_or(Grid{cells_, storage_});
 }
 
 void Engine::adapt_grid() {

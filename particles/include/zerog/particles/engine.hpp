@@ -54,6 +54,12 @@ struct PairFrame {
 /// How the cells hold their disks (engine.hpp, top): chosen by the cost model, or fixed.
 enum class CellStorage : std::uint8_t { automatic, arrays, lists };
 
+/// The neighbour cells of the engine: their number a side and how they hold their disks.
+struct CellGrid {
+  int cells_per_side = 1;
+  CellStorage storage = CellStorage::arrays;
+};
+
 struct EngineSettings {
   std::int64_t N = 0;
   double L = 0;                      ///< box side in sigma
@@ -198,18 +204,15 @@ class Engine {
   /// After load: DamagedCheckpoint unless the state is one the dynamics can reach.
   void check_loaded_state() const;
   using CellCoordinates = std::array<int, kDim>;
-  struct Grid {
-    int cells_per_side = 1;
-    CellStorage storage = CellStorage::arrays;
-  };
+  using Grid = CellGrid;
   void set_grid(const Grid& grid);
   /// Moves every disk into the given grid and re-plans every disk.
   void rebin_all(const Grid& grid);
   /// Re-chooses the cell side and storage from the state (automatic cell size only).
   void adapt_grid();
-  /// The grid with cells a side in [fewest, most] of least expected work (cost model in
-  /// engine.cpp), among the storages the settings allow; with keep_unless_gain, the present
-  /// grid unless the best is kAdaptGain cheaper.
+  /// The grid with cells a side in [fewest, most] of least expected work (the cost model of
+  /// src/cell_cost.hpp), among the storages the settings allow; with keep_unless_gain, the
+  /// present grid unless the best is kAdaptGain cheaper.
   Grid grid_for_cost(int fewest, int most, bool keep_unless_gain) const;
   /// Calls visit(disk id) for the disks of a cell, in their stored order.
   template <typename Visit>
