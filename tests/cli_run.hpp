@@ -2,6 +2,8 @@
 // Runs the zerog program (ZEROG_EXE, set by CMake) with arguments, for the end-to-end tests.
 #include <array>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <string>
 
 #include <sys/wait.h>
@@ -19,4 +21,12 @@ inline Result run(const std::string& arguments) {
   const int status = pclose(pipe);
   r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return r;
+}
+
+/// Writes a case file `name` with `text` into the temporary folder `folder` and returns its path.
+inline std::filesystem::path write_case_in(const std::string& folder, const std::string& name, const std::string& text) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / folder;
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / name) << text;
+  return dir / name;
 }

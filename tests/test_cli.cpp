@@ -19,12 +19,7 @@
 namespace {
 namespace fs = std::filesystem;
 
-fs::path write_case(const std::string& name, const std::string& text) {
-  const fs::path folder = fs::temp_directory_path() / "zerog_cli_cases";
-  fs::create_directories(folder);
-  std::ofstream(folder / name) << text;
-  return folder / name;
-}
+fs::path write_case(const std::string& name, const std::string& text) { return write_case_in("zerog_cli_cases", name, text); }
 
 const std::string kValid = "[physics]\nL_over_lambda = 15\nalpha = 0.9\nalpha_w = 0.6\n";
 

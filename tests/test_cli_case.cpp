@@ -12,16 +12,12 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_run.hpp"
-#include <sys/wait.h>
 
 namespace {
 namespace fs = std::filesystem;
 
 fs::path write_case(const std::string& name, const std::string& text) {
-  const fs::path folder = fs::temp_directory_path() / "zerog_cli_case_rules";
-  fs::create_directories(folder);
-  std::ofstream(folder / name) << text;
-  return folder / name;
+  return write_case_in("zerog_cli_case_rules", name, text);
 }
 
 std::string out_folder(const std::string& name) {
