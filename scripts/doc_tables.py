@@ -14,7 +14,7 @@ markdown is generated from it.
     python3 scripts/doc_tables.py          rewrite every marked table in docs/*.md
     python3 scripts/doc_tables.py --check  exit 1, naming the table, if a page differs from
                                            its data file (or a data file is missing or
-                                           unused, or docs/validation.md holds a table
+                                           unused, or a page of ALL_TABLES_FROM_DATA holds a table
                                            outside the markers); 0 otherwise
 
 Python 3 standard library only.
@@ -29,7 +29,7 @@ ROOT = pathlib.Path(__file__).resolve().parent.parent
 DOCS = ROOT / "docs"
 DATA = DOCS / "data"
 # Every table of these pages must come from a data file.
-ALL_TABLES_FROM_DATA = ("validation.md",)
+ALL_TABLES_FROM_DATA = ("validation.md", "onset.md", "particles.md")
 
 BLOCK = re.compile(
     r"^<!-- table: (?P<name>[A-Za-z0-9_.-]+) -->\n(?P<body>.*?)^<!-- end table -->$",

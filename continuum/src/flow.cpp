@@ -148,7 +148,7 @@ FlowSolution solve_flow(const FlowProblem& p, const Case& c, const FlowGrid& g, 
     solution.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
     return std::move(solution);
   };
-  if (p.thirteen_moments() && !start) {
+  if (p.info().starts_from_navier_stokes && !start) {
     // From the steady Navier-Stokes flow with the same walls: its stress and heat flux are
     // the 13-moment unknowns to first order in the Knudsen number. Where Newton fails from
     // there: from the flow without sidewall loss and gravity, continued in both.
@@ -168,8 +168,9 @@ FlowSolution solve_flow(const FlowProblem& p, const Case& c, const FlowGrid& g, 
       q = from_navier_stokes(start_problem);
       solver.problem() = start_problem;
       if (!solver.solve(q, solution))
-        throw RuntimeFailure("no steady 13-moment state found: Newton from the Navier-Stokes flow fails even "
-                             "without sidewall loss and gravity");
+        throw RuntimeFailure(fmt::format("no steady {} state found: Newton from the Navier-Stokes flow fails even "
+                             "without sidewall loss and gravity",
+                                         p.info().label));
       const double loss = 1 - p.alpha_w * p.alpha_w;
       continue_to_one(
           solver, q, solution, [&](FlowProblem& r, double s) { r.alpha_w = std::sqrt(1 - s * loss); },
@@ -181,8 +182,8 @@ FlowSolution solve_flow(const FlowProblem& p, const Case& c, const FlowGrid& g, 
   std::vector<double> q = start ? *start : flow_base_state(p, c, g);
   SteadySolver solver(p, g, q);
   if (!solver.solve(q, solution)) {
-    if (p.thirteen_moments())  // the fixed-wall path below is Navier-Stokes's
-      throw RuntimeFailure("no steady 13-moment state found: Newton fails from the given start");
+    if (p.info().starts_from_navier_stokes)  // the fixed-wall path below is Navier-Stokes's
+      throw RuntimeFailure(fmt::format("no steady {} state found: Newton fails from the given start", p.info().label));
     // From the state q solves: fixed walls (kinetic strength 0) and no gravity.
     q = start ? *start : flow_base_state(p, c, g);
     const bool kinetic = p.wall_model == ContinuumWalls::kinetic;

@@ -13,7 +13,7 @@
 namespace zerog::continuum {
 
 void check_flow_grid(const FlowProblem& p, const FlowGrid& g) {
-  check_continuum_grid(p.model == FlowModel::r13, p.walls, g.nx, g.ny);
+  check_continuum_grid(p.info(), p.walls, g.nx, g.ny);
 }
 
 int FlowGrid::field(std::string_view name) const {
@@ -38,11 +38,8 @@ FlowProblem FlowProblem::from_case(const Case& c) {
     throw RuntimeFailure(fmt::format("no Navier-Stokes transport at alpha = {}: {}", c.physics.alpha, why));
   p.rate_unit = 1.0 / c.derived.lambda_sigma;
   p.wall_model = c.continuum.walls;
-  p.model = c.continuum.model == "grad13" ? FlowModel::grad13
-            : c.continuum.model == "r13"  ? FlowModel::r13
-                                          : FlowModel::navier_stokes;
-  // The regularisation smooths the moments itself: the grid-scale damping is Grad13's alone.
-  if (p.model == FlowModel::r13) p.moment_damping = 0;
+  p.model = static_cast<FlowModel>(&continuum_model(c.continuum.model) - kContinuumModels.data());
+  if (!p.info().moment_damping) p.moment_damping = 0;
   // g in sigma / tau^2 = g T0 / (m sigma) = g lambda_sigma T0 / (m lambda).
   p.gravity = c.physics.gravity * c.derived.lambda_sigma;
   if (!p.driven()) p.cooling_frame = p.k.zeta;

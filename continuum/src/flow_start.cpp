@@ -38,7 +38,7 @@ std::vector<double> grad13_from_navier_stokes(const FlowProblem& grad13, const F
 
 std::vector<double> flow_base_state(const FlowProblem& p, const Case& c, const FlowGrid& g) {
   check_flow_grid(p, g);
-  if (p.model != FlowModel::navier_stokes) {
+  if (p.info().starts_from_navier_stokes) {
     FlowProblem ns = p;
     ns.model = FlowModel::navier_stokes;
     return grad13_from_navier_stokes(p, g, flow_base_state(ns, c, g.with(navier_stokes_unknowns)));

@@ -10,6 +10,11 @@
 
 namespace zerog::continuum {
 
+// Each row of kContinuumModels and its FlowModel, in the same order.
+static_assert(kContinuumModels[static_cast<std::size_t>(FlowModel::navier_stokes)].key == "navier-stokes");
+static_assert(kContinuumModels[static_cast<std::size_t>(FlowModel::grad13)].key == "grad13");
+static_assert(kContinuumModels[static_cast<std::size_t>(FlowModel::r13)].key == "r13");
+
 /// The unknowns of a model's grid (FlowProblem::grid).
 inline std::span<const Unknown> model_unknowns(FlowModel model) {
   if (model == FlowModel::navier_stokes) return navier_stokes_unknowns;

@@ -414,9 +414,16 @@ Case parse_case(std::string_view text, std::string source, const std::vector<Ove
     c.continuum.sonine = *sonine;
   }
   if (auto model = continuum.string("model")) {
-    if (*model != "navier-stokes" && *model != "grad13" && *model != "r13")
-      continuum.fail("model", "accepted \"navier-stokes\", \"grad13\" (Grad's 13-moment equations) or \"r13\" "
-                              "(the regularised 13-moment equations)");
+    if (!find_continuum_model(*model)) {
+      std::string accepted = "accepted";
+      for (std::size_t m = 0; m < kContinuumModels.size(); ++m)
+        accepted += fmt::format("{} \"{}\"{}", m == 0 ? "" : m + 1 == kContinuumModels.size() ? " or" : ",",
+                                kContinuumModels[m].key,
+                                kContinuumModels[m].description.empty()
+                                    ? ""
+                                    : fmt::format(" ({})", kContinuumModels[m].description));
+      continuum.fail("model", accepted);
+    }
     c.continuum.model = *model;
   }
   if (auto walls = continuum.string("walls")) {
@@ -656,7 +663,8 @@ void check_memory_of_continuum(const Case& c, CaseUse use, const ResourceLimits&
           ? fmt::format("about {:g} kB a cell", kBaseStateBytesPerCell / 1e3)
           : fmt::format("{} x {} cells of {} unknowns with continuum.model = \"{}\"; the LU factor about {:g} B x "
                         "unknowns x unknowns a cell x log2(cells)",
-                        nx, ny, c.continuum.model == "navier-stokes" ? 4 : 8, c.continuum.model, kFactorBytes);
+                        nx, ny, continuum_model(c.continuum.model).unknowns_per_cell, c.continuum.model,
+                        kFactorBytes);
   refuse(c, "continuum.grid", fmt::format("[{}, {}]", nx, ny),
          fmt::format("needs about {} ({}): more than this machine's {} of physical memory; accepted a grid of at most "
                      "about [{}, {}]", bytes_text(bytes), formula, bytes_text(limits.memory_bytes), side, side));
@@ -678,12 +686,12 @@ void check_base_state(const Case& c, const ResourceLimits& limits) {
 }
 
 void check_flow_problem(const Case& c, const ResourceLimits& limits) {
-  const bool thirteen_moments = c.continuum.model != "navier-stokes";
+  const ContinuumModelInfo& model = continuum_model(c.continuum.model);
   const bool walls = c.walls.x != WallKind::periodic || c.walls.y != WallKind::periodic;
-  if (thirteen_moments && walls && c.continuum.walls != ContinuumWalls::kinetic)
-    throw InputError(fmt::format("{}: continuum.model = \"{}\" with continuum.walls = \"fixed\": the 13-moment "
-                                 "model takes its wall conditions from the kinetic theory; accepted: "
-                                 "continuum.walls = \"kinetic\"", c.source, c.continuum.model));
+  if (model.needs_kinetic_walls && walls && c.continuum.walls != ContinuumWalls::kinetic)
+    throw InputError(fmt::format("{}: continuum.model = \"{}\" with continuum.walls = \"fixed\": {} take their wall "
+                                 "conditions from the kinetic theory; accepted: continuum.walls = \"kinetic\"",
+                                 c.source, c.continuum.model, model.description));
   if (!any_thermal(c)) {
     for (WallKind w : {c.walls.x, c.walls.y})
       if (w == WallKind::inelastic && c.physics.alpha_w < 1.0)
@@ -695,7 +703,7 @@ void check_flow_problem(const Case& c, const ResourceLimits& limits) {
       throw OutOfScope(fmt::format("{}: physics.gravity = {} without thermal walls: the continuum solvers need a "
                                    "pair of thermal walls with gravity", c.source, c.physics.gravity));
   }
-  check_continuum_grid(c.continuum.model == "r13", {c.walls.x, c.walls.y}, c.continuum.grid[0], c.continuum.grid[1]);
+  check_continuum_grid(model, {c.walls.x, c.walls.y}, c.continuum.grid[0], c.continuum.grid[1]);
   check_memory_of_continuum(c, CaseUse::flow_problem, limits);
 }
 
@@ -738,19 +746,23 @@ double estimated_memory_bytes(const Case& c, CaseUse use) {
     case CaseUse::base_state: return kBaseStateBytesPerCell * cells;
     case CaseUse::flow_problem:
     case CaseUse::steady_flow: {
-      const double per_cell = c.continuum.model == "navier-stokes" ? 4 : 8;
+      const double per_cell = continuum_model(c.continuum.model).unknowns_per_cell;
       return kFactorBytes * per_cell * cells * per_cell * std::log2(std::max(cells, 2.0));
     }
   }
   return 0;
 }
 
-void check_continuum_grid(bool r13, const std::array<WallKind, 2>& walls, int nx, int ny) {
-  auto least_along = [&](WallKind w) { return r13 && w != WallKind::periodic ? 6 : kMinContinuumCells; };
+void check_continuum_grid(const ContinuumModelInfo& model, const std::array<WallKind, 2>& walls, int nx, int ny) {
+  auto least_along = [&](WallKind w) {
+    return w != WallKind::periodic ? std::max(model.least_cells_between_walls, kMinContinuumCells) : kMinContinuumCells;
+  };
   const int least = std::max(least_along(walls[0]), least_along(walls[1]));
   if (nx < least_along(walls[0]) || ny < least_along(walls[1]))
     throw InputError(fmt::format("continuum.grid = [{}, {}]: the discretisation needs at least {} cells a side{}", nx,
-                                 ny, least, r13 ? " with continuum.model = \"r13\"" : ""));
+                                 ny, least,
+                                 least > kMinContinuumCells ? fmt::format(" with continuum.model = \"{}\"", model.key)
+                                                            : ""));
 }
 
 void check_flow_energy_source(std::string_view source, const std::array<WallKind, 2>& walls) {

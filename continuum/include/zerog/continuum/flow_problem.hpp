@@ -22,6 +22,8 @@
 
 namespace zerog::continuum {
 
+/// The rows of kContinuumModels (core/continuum_models.hpp) in their order; each bound to its
+/// equations in continuum/src/models.hpp.
 enum class FlowModel {
   navier_stokes,  ///< n, u, T; stress and heat flux by the Navier-Stokes laws
   grad13,         ///< n, u, T, sigma_xx = -sigma_yy, sigma_xy, q_x, q_y: Grad's 13-moment equations
@@ -64,13 +66,13 @@ struct FlowProblem {
 
   /// Throws InputError for a box with neither thermal walls nor a homogeneous state.
   static FlowProblem from_case(const Case& c);
-  /// Whether the stress and the heat flux are unknowns (Grad13 and R13).
-  bool thirteen_moments() const { return model != FlowModel::navier_stokes; }
+  /// The model's row of kContinuumModels.
+  const ContinuumModelInfo& info() const { return kContinuumModels[static_cast<std::size_t>(model)]; }
   bool driven() const { return walls[0] == WallKind::thermal || walls[1] == WallKind::thermal; }
-  /// Whether u = 0 with the hydrostatic base state solves F = 0 (Navier-Stokes, fixed walls,
-  /// no gravity).
+  /// Whether u = 0 with the hydrostatic base state solves F = 0 (a model whose base state it
+  /// is, fixed walls, no gravity).
   bool hydrostatic() const {
-    return model == FlowModel::navier_stokes && wall_model == ContinuumWalls::fixed && gravity == 0.0;
+    return info().hydrostatic_base_state && wall_model == ContinuumWalls::fixed && gravity == 0.0;
   }
   /// The grid of unknowns of this model on `cells` ([nx, ny]).
   FlowGrid grid(const std::array<int, 2>& cells) const;

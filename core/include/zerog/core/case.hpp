@@ -12,6 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "zerog/core/continuum_models.hpp"
 #include "zerog/core/errors.hpp"
 
 namespace zerog {
@@ -71,7 +72,7 @@ inline constexpr int kMinContinuumCells = 4;
 struct ContinuumSettings {
   std::array<int, 2> grid{64, 64};
   std::string sonine = "standard";
-  std::string model = "navier-stokes";  ///< or "grad13", "r13"
+  std::string model = "navier-stokes";  ///< a key of kContinuumModels (continuum_models.hpp)
   ContinuumWalls walls = ContinuumWalls::fixed;
 };
 
@@ -196,9 +197,9 @@ double collision_frequency(const Case& c);
 /// accepted if `use` cannot run the case.
 void check_case_for(const Case& c, CaseUse use, const ResourceLimits& limits = ResourceLimits::of_this_machine());
 
-/// The continuum grid's least side, for continuum.model = "r13" (its wall conditions read
-/// the cells at depths 1 to 3, which must not reach the far wall) or not. Throws InputError.
-void check_continuum_grid(bool r13, const std::array<WallKind, 2>& walls, int nx, int ny);
+/// The continuum grid's least side for a model (kContinuumModels' least_cells_between_walls
+/// across walls, kMinContinuumCells otherwise). Throws InputError.
+void check_continuum_grid(const ContinuumModelInfo& model, const std::array<WallKind, 2>& walls, int nx, int ny);
 /// A steady flow needs an energy source: a pair of thermal walls. Throws OutOfScope.
 void check_flow_energy_source(std::string_view source, const std::array<WallKind, 2>& walls);
 
