@@ -44,6 +44,7 @@ add_dependencies(test_cli_case zerog)
 zerog_gtest(test_particles integration SOURCES test_particles.cpp LIBS zerog_particles GTest::gtest_main)
 zerog_gtest(test_particles_physics integration SOURCES test_particles_physics.cpp LIBS zerog_particles GTest::gtest_main)
 zerog_gtest(test_fields integration SOURCES test_fields.cpp LIBS zerog_particles GTest::gtest_main)
+zerog_gtest(test_moving_walls integration SOURCES test_moving_walls.cpp LIBS zerog_particles GTest::gtest_main)
 
 # Checkpoints and sampler states: damaged ones never crash, hang or change a run, and a
 # fuzzer of real ones (each try in a child process; ZEROG_FUZZ_TRIES tries). The long
@@ -84,3 +85,8 @@ endif()
 # The tables of docs/*.md against their data files in docs/data (scripts/doc_tables.py).
 add_test(NAME doc_tables COMMAND python3 ${PROJECT_SOURCE_DIR}/scripts/doc_tables.py --check)
 set_tests_properties(doc_tables PROPERTIES LABELS unit)
+
+# The wall-coefficient extraction (scripts/wall_layers.py) on synthetic profiles with a known
+# jump, slip and Knudsen layer.
+add_test(NAME wall_layers_self_test COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/wall_layers.py --self-test)
+set_tests_properties(wall_layers_self_test PROPERTIES LABELS unit)

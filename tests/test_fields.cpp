@@ -231,6 +231,18 @@ TEST(PatternAmplitude, AnExactPatternGivesItsSpeedAndNothingInTheOtherPattern) {
     }
 }
 
+TEST(PatternAmplitude, BinsThatCannotResolveAPatternGiveNoAmplitude) {
+  // One column of bins (a 1D flow): each bin averages the pattern out, so its amplitude is
+  // not defined, where a projection on round-off would give any number.
+  const FieldGrid column{1, 20, 4.0, 4.0, 1.0};
+  std::vector<double> ux(column.cells(), 0.01), uy(column.cells(), 0.0);
+  for (const auto& pattern : flow_patterns()) EXPECT_TRUE(std::isnan(pattern_amplitude(column, pattern, ux, uy)));
+  const FieldGrid resolved{4, 4, 4.0, 4.0, 1.0};  // 2 x 2 bins average each cell out too
+  std::vector<double> u2(resolved.cells(), 0.0);
+  u2[resolved.index(0, 0)] = 0.01;
+  EXPECT_TRUE(std::isfinite(pattern_amplitude(resolved, flow_patterns()[0], u2, u2)));
+}
+
 TEST(PatternAmplitude, SyntheticPatternWithNoiseIsRecoveredWithItsErrorBar) {
   // Disks uniform in the box moving with A U_p plus thermal noise: over independent
   // fields the amplitude averages to A and its spread matches the jackknife error bar.

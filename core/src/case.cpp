@@ -22,7 +22,7 @@ const std::vector<std::pair<std::string_view, Keys>>& schema() {
   static const std::vector<std::pair<std::string_view, Keys>> sections = {
       {"physics",
        {"L_over_lambda", "L_sigma", "packing_fraction", "N", "alpha", "alpha_w", "T_wall",
-        "T_bottom", "T_top", "gravity"}},
+        "T_bottom", "T_top", "U_bottom", "U_top", "gravity"}},
       {"walls", {"x", "y"}},
       {"particles",
        {"seed", "warmup", "sample", "warmup_time", "sample_time", "grid",
@@ -380,6 +380,14 @@ Case parse_case(std::string_view text, std::string source, const std::vector<Ove
 
   c.walls.x = walls.wall("x", WallKind::inelastic);
   c.walls.y = walls.wall("y", WallKind::thermal);
+  for (auto [key, U] : {std::pair{"U_bottom", &p.U_bottom}, std::pair{"U_top", &p.U_top}}) {
+    *U = physics.number_in(key, 0, -kMaxWallSpeed, false, kMaxWallSpeed, false,
+                           fmt::format("|{}| <= {:g} sqrt(T0/m)", key, kMaxWallSpeed));
+    if (*U != 0.0 && c.walls.y != WallKind::thermal)
+      physics.fail(key, fmt::format("moves the wall along itself, which only a thermal wall's diffuse emission feels; "
+                                    "accepted: 0, or walls.y = \"thermal\" (walls.y is \"{}\")",
+                                    to_string(c.walls.y)));
+  }
   if (p.gravity != 0.0 && c.walls.y == WallKind::periodic)
     walls.fail("y", "gravity along -y needs walls at bottom and top, not \"periodic\"");
 
@@ -448,6 +456,12 @@ Case parse_case(std::string_view text, std::string source, const std::vector<Ove
        {{"grid", c.continuum.grid}, {"sonine", c.continuum.sonine}, {"model", c.continuum.model},
         {"walls", to_string(c.continuum.walls)}}},
   };
+  // Walls at rest leave the parameters as they were before walls could move: earlier runs'
+  // folders and checkpoints keep their identity.
+  if (p.U_bottom != 0.0 || p.U_top != 0.0) {
+    c.parameters["physics"]["U_bottom"] = p.U_bottom;
+    c.parameters["physics"]["U_top"] = p.U_top;
+  }
   return c;
 }
 
@@ -670,7 +684,16 @@ void check_memory_of_continuum(const Case& c, CaseUse use, const ResourceLimits&
                      "about [{}, {}]", bytes_text(bytes), formula, bytes_text(limits.memory_bytes), side, side));
 }
 
+/// The continuum models' walls are at rest. Throws OutOfScope.
+void check_walls_at_rest(const Case& c) {
+  if (c.physics.U_bottom != 0.0 || c.physics.U_top != 0.0)
+    throw OutOfScope(fmt::format("{}: physics.U_bottom = {}, physics.U_top = {}: the continuum models have walls at "
+                                 "rest; moving walls (Couette flow) are the particle engine's", c.source,
+                                 c.physics.U_bottom, c.physics.U_top));
+}
+
 void check_base_state(const Case& c, const ResourceLimits& limits) {
+  check_walls_at_rest(c);
   if (c.continuum.walls != ContinuumWalls::fixed)
     throw OutOfScope(fmt::format("{}: continuum.walls = \"{}\": the hydrostatic base state (u = 0) has fixed walls; "
                                  "with kinetic walls the slip and creep drive a flow: use zerog flow", c.source,
@@ -686,6 +709,7 @@ void check_base_state(const Case& c, const ResourceLimits& limits) {
 }
 
 void check_flow_problem(const Case& c, const ResourceLimits& limits) {
+  check_walls_at_rest(c);
   const ContinuumModelInfo& model = continuum_model(c.continuum.model);
   const bool walls = c.walls.x != WallKind::periodic || c.walls.y != WallKind::periodic;
   if (model.needs_kinetic_walls && walls && c.continuum.walls != ContinuumWalls::kinetic)

@@ -258,7 +258,10 @@ double pattern_amplitude(const FieldGrid& g, const FlowPattern& p, const std::ve
       projection += ux[k] * px + uy[k] * py;
       norm += px * px + py * py;
     }
-  return norm > 0 ? projection / norm : std::numeric_limits<double>::quiet_NaN();
+  // Bins too coarse for the pattern (one column: every bin averages it out) leave only
+  // round-off of its norm, cells (a^2 + b^2) scale^2 / 4 when resolved: no amplitude then.
+  const double resolved = static_cast<double>(g.cells()) * (a * a + b * b) * scale * scale / 4;
+  return norm > 1e-3 * resolved ? projection / norm : std::numeric_limits<double>::quiet_NaN();
 }
 
 nlohmann::json amplitudes_json(const std::vector<PatternAmplitude>& amplitudes) {

@@ -23,8 +23,9 @@ using binary::write_raw;
 
 namespace {
 
-/// The kinds and format versions (6: checksummed and validated; earlier formats had none).
-constexpr char kCheckpointMagic[8] = {'Z', 'G', 'C', 'H', 'E', 'C', 'K', '6'};
+/// The kinds and format versions (6: checksummed and validated, earlier formats had none;
+/// the checkpoint 7: the walls' momentum in the engine's tally).
+constexpr char kCheckpointMagic[8] = {'Z', 'G', 'C', 'H', 'E', 'C', 'K', '7'};
 constexpr char kSamplerMagic[8] = {'Z', 'G', 'S', 'A', 'M', 'P', 'L', '6'};
 /// The case parameters of a checkpoint are a few kilobytes of JSON.
 constexpr std::uint64_t kMaxHeaderBytes = 1 << 20;

@@ -162,8 +162,8 @@ using binary::read_vector;
 using binary::write_raw;
 using binary::write_vector;
 
-/// The engine's part of a checkpoint (checkpoint.hpp), format 6.
-constexpr char kCheckpointMagic[8] = {'Z', 'E', 'R', 'O', 'G', 'E', 'D', '6'};
+/// The engine's part of a checkpoint (checkpoint.hpp), format 7 (the walls' momentum tally).
+constexpr char kCheckpointMagic[8] = {'Z', 'E', 'R', 'O', 'G', 'E', 'D', '7'};
 /// A loaded disk may hold at most this many times the largest temperature (initial, walls)
 /// in kinetic energy, beside what falling through the box gives: a Maxwellian gas reaches
 /// it with probability e^-1000, and no collision adds energy.
@@ -185,6 +185,7 @@ EngineSettings EngineSettings::from_case(const Case& c) {
   s.alpha = c.physics.alpha;
   s.alpha_w = c.physics.alpha_w;
   s.wall_temperature = {c.physics.T_wall, c.physics.T_wall, c.physics.T_bottom, c.physics.T_top};
+  s.wall_velocity = {0, 0, c.physics.U_bottom, c.physics.U_top};
   s.T_initial = c.physics.T_wall;
   s.gravity = c.physics.gravity;
   s.tc_time = c.particles.tc_time;
@@ -880,6 +881,7 @@ void Engine::hit_wall(std::int32_t i, int wall) {
   const int axis = wall / 2, side = wall % 2;
   state(i)[kFieldR + axis] = side ? settings_.L - 0.5 : 0.5;
   Vec v = velocity(i);
+  const Vec incoming = v;
   switch (settings_.walls[axis]) {
     case WallKind::elastic:
       v[axis] = -v[axis];
@@ -891,11 +893,12 @@ void Engine::hit_wall(std::int32_t i, int wall) {
       break;
     }
     case WallKind::thermal: {
-      // Flux-weighted Maxwellian: v_n = sqrt(T) sqrt(-2 ln(1-U)); tangential Gaussian.
+      // Flux-weighted Maxwellian: v_n = sqrt(T) sqrt(-2 ln(1-U)); tangential Gaussian about
+      // the wall's own velocity.
       const double before = 0.5 * norm2(v), sqrt_T = std::sqrt(settings_.wall_temperature[wall]);
       const double vn = sqrt_T * std::sqrt(-2.0 * std::log(1.0 - random_.uniform()));
       for (int b = 0; b < kDim; ++b)
-        if (b != axis) v[b] = sqrt_T * random_.normal();
+        if (b != axis) v[b] = settings_.wall_velocity[wall] + sqrt_T * random_.normal();
       v[axis] = side ? -vn : vn;
       tally_.wall_energy_in[wall] += 0.5 * norm2(v) - before;
       break;
@@ -904,6 +907,7 @@ void Engine::hit_wall(std::int32_t i, int wall) {
       break;  // never scheduled
   }
   set_velocity(i, v);
+  for (int b = 0; b < kDim; ++b) tally_.wall_momentum_in[wall][b] += v[b] - incoming[b];
   ++tally_.wall_collisions[wall];
   ++collisions_[i];
   plan_pairs(i);
@@ -1146,7 +1150,9 @@ void Engine::check_loaded_state() const {
   std::uint64_t wall_hits = 0;
   for (int w = 0; w < 2 * kDim; ++w) {
     const WallKind kind = settings_.walls[w / 2];
-    if ((kind == WallKind::periodic && tally_.wall_collisions[w] != 0) ||
+    bool momentum_finite = true;
+    for (double p : tally_.wall_momentum_in[w]) momentum_finite = momentum_finite && std::isfinite(p);
+    if ((kind == WallKind::periodic && tally_.wall_collisions[w] != 0) || !momentum_finite ||
         !std::isfinite(tally_.wall_energy_in[w]) || (kind != WallKind::thermal && tally_.wall_energy_in[w] != 0))
       throw damaged(fmt::format("has a tally of the {} wall that its kind cannot give", kWallNames[w]));
     wall_hits += tally_.wall_collisions[w];
@@ -1167,10 +1173,12 @@ void Engine::check_loaded_state() const {
       changes_since_choice > velocity_changes)
     throw damaged("has per-disk collision counts that do not add up to its tally");
 
-  double hottest = settings_.T_initial;
+  double hottest = settings_.T_initial, fastest_wall = 0;
   for (double T : settings_.wall_temperature) hottest = std::max(hottest, T);
-  const double speed_limit2 =
-      2.0 * (kMaxEnergyInTemperatures * hottest + std::abs(settings_.gravity) * settings_.L);
+  for (double U : settings_.wall_velocity) fastest_wall = std::max(fastest_wall, std::abs(U));
+  const double speed_limit2 = std::pow(
+      std::sqrt(2.0 * (kMaxEnergyInTemperatures * hottest + std::abs(settings_.gravity) * settings_.L)) + fastest_wall,
+      2);
   const double tolerance = kLoadTolerancePerSide * std::max(settings_.L, 1.0);
   for (std::int32_t i = 0; i < n; ++i) {
     const auto s = state(i);

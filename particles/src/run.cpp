@@ -97,6 +97,7 @@ nlohmann::json run_simulation(const Case& c, const RunOptions& options) {
   Engine engine(EngineSettings::from_case(c));
   FieldSampler sampler(field_grid(c));
   const double interval = sample_interval(c);
+  const Vec momentum_start = engine.momentum();  // the initial state is the seed's, resumed or not
   Progress progress;
   progress.kinetic_energy_start = engine.kinetic_energy();
   progress.potential_energy_start = engine.potential_energy();
@@ -178,11 +179,17 @@ nlohmann::json run_simulation(const Case& c, const RunOptions& options) {
   const Tally& t = engine.tally();
   const double ke_end = engine.kinetic_energy(), pe_end = engine.potential_energy();
   double energy_in = 0;
-  nlohmann::json wall_collisions, wall_energy;
+  nlohmann::json wall_collisions, wall_energy, wall_momentum;
+  // The gas's momentum changes by the walls' and gravity's impulses alone (m = 1).
+  const Vec momentum_end = engine.momentum();
+  Vec momentum_residual = momentum_end - momentum_start;
+  momentum_residual[1] += N * c.physics.gravity * engine.time();
   for (int w = 0; w < 4; ++w) {
     wall_collisions[kWallNames[w]] = t.wall_collisions[w];
     wall_energy[kWallNames[w]] = t.wall_energy_in[w];
+    wall_momentum[kWallNames[w]] = t.wall_momentum_in[w];
     energy_in += t.wall_energy_in[w];
+    for (int b = 0; b < kDim; ++b) momentum_residual[b] -= t.wall_momentum_in[w][b];
   }
   const double balance = (ke_end + pe_end) - (progress.kinetic_energy_start + progress.potential_energy_start) -
                          (energy_in - t.energy_loss_collisions - t.energy_loss_sidewalls);
@@ -219,6 +226,10 @@ nlohmann::json run_simulation(const Case& c, const RunOptions& options) {
       {"potential_energy_start", progress.potential_energy_start},
       {"potential_energy_end", pe_end},
       {"energy_budget_residual", balance},
+      {"momentum_in_by_wall", wall_momentum},
+      {"momentum_start", std::array{momentum_start[0], momentum_start[1]}},
+      {"momentum_end", std::array{momentum_end[0], momentum_end[1]}},
+      {"momentum_budget_residual", std::array{momentum_residual[0], momentum_residual[1]}},
       {"T_final", ke_end / (0.5 * kDim * N)},
       {"max_overlap", engine.max_overlap()},
       {"state_checksum", state_checksum(engine)},

@@ -32,6 +32,9 @@ struct PhysicsSettings {
   double T_wall = 1.0;   ///< thermal wall temperature (the temperature unit T0)
   double T_bottom = 1.0;
   double T_top = 1.0;
+  /// The bottom and top walls' velocities along x, in sqrt(T0/m): thermal walls that move
+  /// along themselves (Couette flow). Recorded in the parameters only when not zero.
+  double U_bottom = 0.0, U_top = 0.0;
   double gravity = 0.0;  ///< acceleration along -y, in sigma / tau^2
 };
 
@@ -137,6 +140,9 @@ inline constexpr double kMaxPackingFraction = 0.90689968211710892;
 /// bounded in sigma whichever key gives it, so n and lambda stay finite.
 inline constexpr double kMinTemperature = 1e-3, kMaxTemperature = 1e3;
 inline constexpr double kMaxDiskCount = 9007199254740992.0;  // 2^53
+/// A moving wall at most at the thermal speed of the hottest temperature accepted
+/// (sqrt(1e3) = 31.6 sqrt(T0/m)): its emitted energies stay within the engine's checks.
+inline constexpr double kMaxWallSpeed = 30;
 inline constexpr double kMaxBoxSigma = 1e12, kMaxBoxLambda = 1e12;
 
 // ---------------------------------------------------------------------------------------

@@ -68,7 +68,8 @@ const std::vector<FlowPattern>& flow_patterns();
 /// of 1 in the box. A is a
 /// speed (the units of u), linear in u, so a noise-only field gives zero on average; it is
 /// positive when the pattern's lower-left cell turns clockwise (the particles' sense in the
-/// reference cases). Bins with a non-finite velocity are left out.
+/// reference cases). Bins with a non-finite velocity are left out. NaN (null in the JSON)
+/// where the bins cannot resolve the pattern (a single column or row averages it out).
 double pattern_amplitude(const FieldGrid& grid, const FlowPattern& pattern, const std::vector<double>& ux,
                          const std::vector<double>& uy);
 

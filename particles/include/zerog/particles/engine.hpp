@@ -66,6 +66,10 @@ struct EngineSettings {
   std::array<WallKind, kDim> walls{WallKind::periodic, WallKind::periodic};
   double alpha = 1, alpha_w = 1;
   std::array<double, 4> wall_temperature{1, 1, 1, 1};
+  /// The velocity of each wall along itself (left, right: along y; bottom, top: along x): a
+  /// thermal wall emits its flux Maxwellian shifted by it (Couette flow); smooth walls
+  /// ignore it. The case sets the bottom and top ones (physics.U_bottom, U_top).
+  std::array<double, 4> wall_velocity{0, 0, 0, 0};
   double T_initial = 1;
   double gravity = 0;                ///< along -y
   double tc_time = 0;                ///< TC model: elastic if either disk collided this recently
@@ -81,6 +85,9 @@ struct Tally {
   std::uint64_t events = 0, pair_collisions = 0, cell_crossings = 0, stale_events = 0;
   std::array<std::uint64_t, 4> wall_collisions{};
   std::array<double, 4> wall_energy_in{};  ///< energy given to the gas by each wall (thermal)
+  /// Momentum given to the gas by each wall (m = 1): with gravity's impulse, the whole change
+  /// of the gas's momentum.
+  std::array<std::array<double, kDim>, 4> wall_momentum_in{};
   double energy_loss_collisions = 0;
   double energy_loss_sidewalls = 0;        ///< lost at inelastic walls
   double virial = 0;                       ///< sum over collisions of r_ij . delta p (sigma |dp|)
