@@ -19,6 +19,15 @@ Action add_flow(CLI::App& app) {
       "options prefix flow_, after --), continuation in the kinetic strength of the walls and in gravity where a\n"
       "direct solve fails. Writes DIR/flow.h5 (n, u, T, P, q, j, vorticity, psi on the cells), flow_bins.h5 (the\n"
       "same on particles.grid) and summary.json (u_max, cells, flow centres, T, P_tilde, (P_yy - P_xx)/p in the bulk)");
+  // What the kinetic thermal walls impose in the Navier-Stokes limit: the accommodation
+  // factors and the jump and slip coefficients they give (null with fixed walls).
+  auto wall_coefficients_json = [](const Case& c, const continuum::FlowProblem& p) {
+    if (c.continuum.walls != ContinuumWalls::kinetic) return nlohmann::json(nullptr);
+    return nlohmann::json{{"jump", c.continuum.jump_coefficient},
+                          {"slip", c.continuum.slip_coefficient},
+                          {"heat_accommodation", p.heat_accommodation},
+                          {"shear_accommodation", p.shear_accommodation}};
+  };
   auto options = std::make_shared<CaseOptions>();
   auto output = std::make_shared<OutputOptions>(OutputOptions{"out/flow"});
   auto start = std::make_shared<std::string>();
@@ -58,6 +67,7 @@ Action add_flow(CLI::App& app) {
                            {"parameters", c.parameters},
                            {"model", c.continuum.model},
                            {"walls", to_string(c.continuum.walls)},
+                           {"wall_coefficients", wall_coefficients_json(c, problem)},
                            {"start", start->empty() ? nlohmann::json(nullptr) : nlohmann::json(*start)},
                            {"u_max", d.u_max},
                            {"amplitudes", amplitudes_json(d.amplitudes)},

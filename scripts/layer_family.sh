@@ -38,7 +38,12 @@ run_point() {
   local particles="$out/particles/$name"
   if [ ! -f "$particles/summary.json" ]; then
     echo "layer_family: particles $name (sample $sample)"
-    "$zerog" simulate "$case" "${sets[@]}" --set "particles.sample=$sample" --quiet --out "$particles"
+    if ! "$zerog" simulate "$case" "${sets[@]}" --set "particles.sample=$sample" --quiet --out "$particles" 2>&1 |
+      tee "$particles.log"; then
+      # E.g. an inelastic collapse at strong dissipation in a long box: recorded, the family goes on.
+      echo "layer_family: particles $name failed (recorded as missing): $(tail -1 "$particles.log")" >&2
+      return 0
+    fi
   fi
   [[ $name == couette-* ]] && return 0
   local model walls

@@ -4,8 +4,9 @@
     python3 scripts/wall_layers.py RUN_DIR [RUN_DIR ...] [--bulk K] [--json FILE]
     python3 scripts/wall_layers.py --self-test
 
-Each RUN_DIR is a finished `zerog simulate` run (its fields.h5) of a 1D flow: periodic
-sides, thermal walls at the bottom and top, fields averaged along x. Per wall it gives
+Each RUN_DIR is a finished `zerog simulate` run (its fields.h5) or `zerog flow` (its
+flow.h5, the continuum model's own jump and slip) of a 1D flow: periodic sides, thermal
+walls at the bottom and top, fields averaged along x. Per wall it gives
 
 - the temperature jump coefficient c_T of a Fourier flow (T_bottom != T_top):
       T_gas(wall) - T_w = c_T lambda_w dT/dn,
@@ -39,6 +40,7 @@ import tempfile
 import numpy as np
 
 BOOTSTRAP_DRAWS = 400
+NOISE_FREE = 1e-9  # the error bar given to a continuum field
 WALLS = ("bottom", "top")
 
 
@@ -55,9 +57,11 @@ def read_run(folder):
     """The profiles along y (x-averaged) and the case of one run."""
     import h5py
 
-    path = os.path.join(folder, "fields.h5")
-    if not os.path.isfile(path):
-        raise ValueError(f"{folder}: no fields.h5 (a finished zerog simulate run is needed)")
+    # A particle run's fields, or a continuum flow's on its own cells (noise-free).
+    path = next((os.path.join(folder, name) for name in ("fields.h5", "flow.h5")
+                 if os.path.isfile(os.path.join(folder, name))), None)
+    if path is None:
+        raise ValueError(f"{folder}: no fields.h5 or flow.h5 (a finished zerog simulate or zerog flow is needed)")
     with h5py.File(path, "r") as f:
         a = f.attrs
         case = {
@@ -74,7 +78,9 @@ def read_run(folder):
         profiles = {}
         for name in ("n", "T", "u_x"):
             value = np.asarray(f["fields/" + name], dtype=float)
-            error = np.asarray(f["fields/" + name + "_err"], dtype=float)
+            # A continuum field has no error bar: equal weights, and a bootstrap of no spread.
+            error = (np.asarray(f["fields/" + name + "_err"], dtype=float) if "fields/" + name + "_err" in f
+                     else np.full_like(value, NOISE_FREE))
             nx = value.shape[1]
             profiles[name] = (value.mean(axis=1), np.sqrt((error**2).sum(axis=1)) / nx)
     if case["walls_y"] != "thermal" or case["walls_x"] != "periodic":
@@ -179,7 +185,7 @@ def extrapolate(points):
     kn = np.array([p[0] for p in points])
     value = np.array([p[1] for p in points])
     error = np.array([p[2] for p in points])
-    w = 1.0 / error**2
+    w = 1.0 / np.maximum(error, NOISE_FREE) ** 2
     A = np.vstack([np.ones_like(kn), kn]).T
     covariance = np.linalg.inv(A.T @ (A * w[:, None]))
     coef = covariance @ (A.T @ (w * value))
@@ -198,6 +204,7 @@ def report(folders, bulk_paths):
             skipped.append(f"{folder}: {err}")
             continue
         runs.append({"run": folder, "L_over_lambda": case["L"], "alpha": case["alpha"],
+                     "noise_free": bool(np.all(profiles["T"][1] <= NOISE_FREE)),
                      "T_bottom": case["T_bottom"], "T_top": case["T_top"],
                      "U_bottom": case["U_bottom"], "U_top": case["U_top"],
                      **coefficients})
@@ -230,8 +237,9 @@ def print_report(result):
             if f"{kind}_bottom" not in r:
                 continue
             b, t = r[f"{kind}_bottom"], r[f"{kind}_top"]
+            chi2 = "noise-free" if r["noise_free"] else f"{r[chi]:.2f}"
             print(f"{r['run'][-40:]:40s} {r['L_over_lambda']:8.3g} {kind:>5s} "
-                  f"{b['value']:8.4f} +- {b['error']:.4f} {t['value']:8.4f} +- {t['error']:.4f} {r[chi]:13.2f}")
+                  f"{b['value']:8.4f} +- {b['error']:.4f} {t['value']:8.4f} +- {t['error']:.4f} {chi2:>13s}")
     for key, limit in result["kn_to_zero"].items():
         print(f"Kn -> 0: {key:12s} {limit['value']:.4f} +- {limit['error']:.4f} (slope {limit['slope']:.3g}, "
               f"chi2 {limit['chi2']:.2f} over {limit['points']} runs)")

@@ -77,6 +77,10 @@ if(ZEROG_WITH_CONTINUUM)
   add_test(NAME flow_mpi COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi_flow.sh $<TARGET_FILE:zerog>
            ${PROJECT_SOURCE_DIR}/cases/large-alpha0.9-alphaw0.6.toml ${CMAKE_CURRENT_BINARY_DIR}/mpi_flow_work)
   set_tests_properties(flow_mpi PROPERTIES LABELS integration RESOURCE_LOCK mpi)
+  # The wall-coefficient extraction on a continuum flow of known jump coefficient.
+  add_test(NAME wall_layers_flow COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/wall_layers_flow.sh $<TARGET_FILE:zerog>
+           ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/wall_layers_flow_work)
+  set_tests_properties(wall_layers_flow PROPERTIES LABELS integration)
   # Long validation, opt-in: the kinetic wall conditions against the particles.
   zerog_gtest(test_validation_flow validation SOURCES test_validation_flow.cpp
               LIBS zerog_continuum zerog_particles GTest::gtest PROPERTIES RESOURCE_LOCK mpi)

@@ -290,3 +290,24 @@ TEST(Messages, FailedWriteGivesTheOperatingSystemsReason) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(WallCoefficients, MaxwellByDefaultOthersRecordedAndBadOnesRefused) {
+  const auto maxwell = parse_case(kLarge, "t");
+  EXPECT_DOUBLE_EQ(maxwell.continuum.jump_coefficient, 4 * std::sqrt(2 * M_PI) / 3);
+  EXPECT_DOUBLE_EQ(maxwell.continuum.slip_coefficient, std::sqrt(M_PI / 2));
+  // Maxwell's leave a case's parameters as before the keys existed; others are recorded.
+  EXPECT_FALSE(maxwell.parameters["continuum"].contains("jump_coefficient"));
+  const auto other = parse_case(kLarge + "[continuum]\njump_coefficient = 4.2\n", "t");
+  EXPECT_EQ(other.parameters["continuum"]["jump_coefficient"], 4.2);
+  EXPECT_DOUBLE_EQ(other.parameters["continuum"]["slip_coefficient"], std::sqrt(M_PI / 2));
+  for (const char* bad : {"jump_coefficient = 0", "slip_coefficient = -1", "jump_coefficient = 1e3"}) {
+    const auto why = refusal([&] { parse_case(kLarge + "[continuum]\n" + bad + "\n", "t"); });
+    EXPECT_NE(why.find("continuum." + std::string(bad).substr(0, std::string(bad).find(' '))), std::string::npos)
+        << why;
+    EXPECT_NE(why.find("accepted 0 <"), std::string::npos) << why;
+  }
+}
+
+}  // namespace

@@ -38,6 +38,9 @@ FlowProblem FlowProblem::from_case(const Case& c) {
     throw RuntimeFailure(fmt::format("no Navier-Stokes transport at alpha = {}: {}", c.physics.alpha, why));
   p.rate_unit = 1.0 / c.derived.lambda_sigma;
   p.wall_model = c.continuum.walls;
+  // The accommodation form of Maxwell's conditions: the jump and slip scale as its inverse.
+  p.heat_accommodation = kMaxwellJumpCoefficient / c.continuum.jump_coefficient;
+  p.shear_accommodation = kMaxwellSlipCoefficient / c.continuum.slip_coefficient;
   p.model = static_cast<FlowModel>(&continuum_model(c.continuum.model) - kContinuumModels.data());
   if (!p.info().moment_damping) p.moment_damping = 0;
   // g in sigma / tau^2 = g T0 / (m sigma) = g lambda_sigma T0 / (m lambda).

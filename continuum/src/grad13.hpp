@@ -141,7 +141,9 @@ class Grad13 : public Staggered<Grad13Model<S, Read, Model>, S, Read> {
     const S g(forcing(wall, 0, (k + 0.5) * tangent_step(wall)));
     switch (kind(wall)) {
       case WallKind::thermal:
-        return kinetic::thermal_wall_heat(gas.T, gas.p, -gas.sigma_nn, p_.wall_temperature[wall], p_.k.a2) + g;
+        return p_.heat_accommodation *
+                   kinetic::thermal_wall_heat(gas.T, gas.p, -gas.sigma_nn, p_.wall_temperature[wall], p_.k.a2) +
+               g;
       case WallKind::inelastic:
         return g - kinetic::inelastic_wall_loss(gas.T, gas.p, gas.sigma_nn, p_.alpha_w, p_.k.a2);
       default: return g;
@@ -162,7 +164,8 @@ class Grad13 : public Staggered<Grad13Model<S, Read, Model>, S, Read> {
   S thermal_wall_sigma_tn(int wall, int c) const { return thermal_sigma_tn(wall, c, corner_gas(wall, c)); }
   /// Grad's sigma_tn at corner c of a thermal wall from the gas there.
   S thermal_sigma_tn(int wall, int c, const Corner& at) const {
-    return -kinetic::thermal_wall_shear(at.T, at.p, at.u_t, at.q_t, p_.k.a2) - forcing(wall, 1, c * tangent_step(wall));
+    return -p_.shear_accommodation * kinetic::thermal_wall_shear(at.T, at.p, at.u_t, at.q_t, p_.k.a2) -
+           forcing(wall, 1, c * tangent_step(wall));
   }
   /// The two wall faces beside wall corner c.
   std::pair<int, int> corner_faces(int wall, int c) const {

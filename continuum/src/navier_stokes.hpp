@@ -154,7 +154,7 @@ class NavierStokes : public Staggered<NavierStokes<S, Read>, S, Read> {
     const double s = strength_, a2 = p_.k.a2, g = forcing(wall, 0, (k + 0.5) * tangent_step(wall));
     auto residual = [&](const R& T) {
       const R q = thermal_heat_in(wall, T, pr, psi0, psi1, dp);
-      const R q_kinetic = kinetic::thermal_wall_heat(T, pr, sigma_tt, Tw, a2);
+      const R q_kinetic = p_.heat_accommodation * kinetic::thermal_wall_heat(T, pr, sigma_tt, Tw, a2);
       return (1.0 - s) * kinetic::jump_conductance(T, pr) * (T - Tw) + s * (q - q_kinetic - g);
     };
     S T = at_depth(T_field, wall, k, 0);
@@ -217,8 +217,8 @@ class NavierStokes : public Staggered<NavierStokes<S, Read>, S, Read> {
     const double s = strength_, g = forcing(wall, 1, c * ht);
     // (1 - s) B u + s (eta du/dn - tau_kinetic(u) - g) = 0 with tau_kinetic = B u + C q_t,
     // du/dn = (-8 u + 9 u0 - u1) / (3 h): linear in the slip u.
-    const S slip_coefficient = kinetic::thermal_wall_shear(Tc, pc, S(1.0), S(0.0), p_.k.a2);
-    const S creep = kinetic::thermal_wall_shear(Tc, pc, S(0.0), q_t, p_.k.a2);
+    const S slip_coefficient = p_.shear_accommodation * kinetic::thermal_wall_shear(Tc, pc, S(1.0), S(0.0), p_.k.a2);
+    const S creep = p_.shear_accommodation * kinetic::thermal_wall_shear(Tc, pc, S(0.0), q_t, p_.k.a2);
     const S slip =
         s * (eta_c * (9.0 * u0 - u1) / (3.0 * h) - creep - g) / (slip_coefficient + 8.0 * s * eta_c / (3.0 * h));
     return {eta_c * (-8.0 * slip + 9.0 * u0 - u1) / (3.0 * h), slip};

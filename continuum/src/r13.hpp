@@ -50,7 +50,8 @@ class R13 : public Grad13<S, Read, R13<S, Read>> {
     const S R_tt = wall_R_tt(gas);
     switch (kind(wall)) {
       case WallKind::thermal:
-        return kinetic::r13::thermal_wall_heat(gas.T, gas.p, -gas.sigma_nn, R_tt, p_.wall_temperature[wall], p_.k.a2) +
+        return p_.heat_accommodation * kinetic::r13::thermal_wall_heat(gas.T, gas.p, -gas.sigma_nn, R_tt,
+                                                                        p_.wall_temperature[wall], p_.k.a2) +
                g;
       case WallKind::inelastic:
         return g - kinetic::r13::inelastic_wall_loss(gas.T, gas.p, gas.sigma_nn, R_tt, p_.alpha_w, p_.k.a2);
@@ -62,7 +63,7 @@ class R13 : public Grad13<S, Read, R13<S, Read>> {
     return thermal_sigma_tn(wall, c, corner_gas(wall, c), wall_m_ttt(wall, c));
   }
   S thermal_sigma_tn(int wall, int c, const Corner& at, const S& m_ttt) const {
-    return Grad::thermal_sigma_tn(wall, c, at) + kinetic::r13::thermal_wall_shear_m(at.T, m_ttt);
+    return Grad::thermal_sigma_tn(wall, c, at) + p_.shear_accommodation * kinetic::r13::thermal_wall_shear_m(at.T, m_ttt);
   }
 
   // --- the next moments by their gradient closures -----------------------------------------

@@ -27,7 +27,7 @@ const std::vector<std::pair<std::string_view, Keys>>& schema() {
       {"particles",
        {"seed", "warmup", "sample", "warmup_time", "sample_time", "grid",
         "checkpoint_interval", "tc_time", "cell_size", "storage", "sample_interval"}},
-      {"continuum", {"grid", "sonine", "model", "walls"}},
+      {"continuum", {"grid", "sonine", "model", "walls", "jump_coefficient", "slip_coefficient"}},
   };
   return sections;
 }
@@ -439,6 +439,12 @@ Case parse_case(std::string_view text, std::string source, const std::vector<Ove
     else if (*walls == "kinetic") c.continuum.walls = ContinuumWalls::kinetic;
     else continuum.fail("walls", "accepted \"fixed\" (T = T_wall, no slip) or \"kinetic\" (jump, slip and creep)");
   }
+  c.continuum.jump_coefficient = continuum.number_in(
+      "jump_coefficient", kMaxwellJumpCoefficient, 0, true, 100, false,
+      fmt::format("0 < jump_coefficient <= 100 (Maxwell's, the default: {:.6g})", kMaxwellJumpCoefficient));
+  c.continuum.slip_coefficient = continuum.number_in(
+      "slip_coefficient", kMaxwellSlipCoefficient, 0, true, 100, false,
+      fmt::format("0 < slip_coefficient <= 100 (Maxwell's, the default: {:.6g})", kMaxwellSlipCoefficient));
 
   c.parameters = {
       {"physics",
@@ -456,11 +462,15 @@ Case parse_case(std::string_view text, std::string source, const std::vector<Ove
        {{"grid", c.continuum.grid}, {"sonine", c.continuum.sonine}, {"model", c.continuum.model},
         {"walls", to_string(c.continuum.walls)}}},
   };
-  // Walls at rest leave the parameters as they were before walls could move: earlier runs'
-  // folders and checkpoints keep their identity.
+  // Walls at rest and Maxwell's wall coefficients leave the parameters as they were before
+  // these keys: earlier runs' folders and checkpoints keep their identity.
   if (p.U_bottom != 0.0 || p.U_top != 0.0) {
     c.parameters["physics"]["U_bottom"] = p.U_bottom;
     c.parameters["physics"]["U_top"] = p.U_top;
+  }
+  if (c.continuum.jump_coefficient != kMaxwellJumpCoefficient || c.continuum.slip_coefficient != kMaxwellSlipCoefficient) {
+    c.parameters["continuum"]["jump_coefficient"] = c.continuum.jump_coefficient;
+    c.parameters["continuum"]["slip_coefficient"] = c.continuum.slip_coefficient;
   }
   return c;
 }

@@ -43,6 +43,10 @@ struct FlowProblem {
   /// Kinetic walls only: 0 gives the fixed conditions (T = T_w, no slip, Maxwellian sidewall
   /// loss), 1 the kinetic ones; in between, the continuation path from one to the other.
   double kinetic_strength = 1;
+  /// Kinetic walls: the factors on the thermal walls' heat-flux and shear conditions, the
+  /// accommodation form of Maxwell's conditions (1: Maxwell's, fully diffuse); from_case sets
+  /// them from continuum.jump_coefficient and slip_coefficient (Maxwell's / the case's).
+  double heat_accommodation = 1, shear_accommodation = 1;
   double gravity = 0;  ///< acceleration along -y, internal units (T0 / (m lambda))
   /// zeta* of the homogeneous cooling state when the box has no energy source: the
   /// equations are then written in the variables scaled by the cooling temperature
