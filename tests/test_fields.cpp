@@ -10,23 +10,14 @@
 #include "zerog/particles/engine.hpp"
 #include "zerog/particles/fields.hpp"
 
+#include "sampled_run.hpp"
+
 namespace {
 using namespace zerog;
 using namespace zerog::particles;
+using zerog::particles::testing::field;
+using zerog::particles::testing::sample_run;
 constexpr double pi = std::numbers::pi;
-
-const Field& field(const FieldResult& r, const char* name) { return *r.fields.find(name); }
-
-/// Runs an engine and samples it every `interval` for `snapshots` snapshots.
-FieldResult sample_run(Engine& engine, const FieldGrid& grid, double interval, int snapshots) {
-  FieldSampler sampler(grid);
-  double next = engine.time() + interval;
-  while (sampler.snapshots() < snapshots) {
-    if (engine.next_event_time() > next) sampler.add(engine, next), next += interval;
-    else engine.step();
-  }
-  return sampler.finish(interval, nlohmann::json::object());
-}
 
 TEST(FieldSampler, EquilibriumIsUniformAndErrorBarsCoverTheTruth) {
   // Elastic periodic gas: n = N / L^2, T = 1 (conserved exactly), u = 0. Over replicas the

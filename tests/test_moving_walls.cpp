@@ -15,37 +15,18 @@
 #include "zerog/particles/engine.hpp"
 #include "zerog/particles/fields.hpp"
 
+#include "sampled_run.hpp"
+
 namespace {
 using namespace zerog;
 using namespace zerog::particles;
+using zerog::particles::testing::mean_and_error;
+using zerog::particles::testing::field;
+using zerog::particles::testing::sample_run;
 constexpr double pi = std::numbers::pi;
 constexpr double kSigmas = 4.0;
 
 constexpr int kBottom = 2, kTop = 3;
-
-struct MeanError {
-  double mean = 0, error = 0;
-};
-MeanError mean_and_error(const std::vector<double>& x) {
-  double m = 0, v = 0;
-  for (double y : x) m += y;
-  m /= static_cast<double>(x.size());
-  for (double y : x) v += (y - m) * (y - m);
-  return {m, std::sqrt(v / static_cast<double>(x.size() - 1) / static_cast<double>(x.size()))};
-}
-
-/// Samples the engine every `interval` for `snapshots` snapshots.
-FieldResult sample_run(Engine& engine, const FieldGrid& grid, double interval, int snapshots) {
-  FieldSampler sampler(grid);
-  double next = engine.time() + interval;
-  while (sampler.snapshots() < snapshots) {
-    if (engine.next_event_time() > next) sampler.add(engine, next), next += interval;
-    else engine.step();
-  }
-  return sampler.finish(interval, nlohmann::json::object());
-}
-
-const Field& field(const FieldResult& r, const char* name) { return *r.fields.find(name); }
 
 TEST(MovingWalls, MomentumAndEnergyBudgetsCloseToRoundOff) {
   // Walls at other speeds and temperatures, inelastic disks, gravity: the gas's momentum

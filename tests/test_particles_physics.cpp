@@ -11,25 +11,17 @@
 #include "zerog/core/coefficients.hpp"
 #include "zerog/particles/engine.hpp"
 
+#include "sampled_run.hpp"
+
 namespace {
 using namespace zerog;
 using namespace zerog::particles;
+using zerog::particles::testing::mean_and_error;
 constexpr double pi = std::numbers::pi;
 constexpr double kSigmas = 4.0;  // statistical tolerance, in standard errors
 
 Engine make_engine(const std::string& toml, std::vector<Override> set = {}) {
   return Engine(EngineSettings::from_case(parse_case(toml, "test", set)));
-}
-
-struct MeanError {
-  double mean = 0, error = 0;
-};
-MeanError mean_and_error(const std::vector<double>& x) {
-  double m = 0, v = 0;
-  for (double y : x) m += y;
-  m /= x.size();
-  for (double y : x) v += (y - m) * (y - m);
-  return {m, std::sqrt(v / (x.size() - 1) / x.size())};
 }
 
 TEST(ThermalWall, EmittedVelocitiesFollowTheFluxWeightedMaxwellian) {
