@@ -88,11 +88,15 @@ Action add_compare(CLI::App& app) {
     const auto comparisons = coupling::compare_fields(particles, continuum);
     const auto& physics = particles.parameters["physics"];
     const double L = particles.grid.Lx_sigma, lambda = particles.grid.lambda_sigma;
+    // A base state is Navier-Stokes with fixed walls whatever its case says of a model.
+    const nlohmann::json settings = continuum.parameters.contains("continuum") && is_flow
+                                        ? continuum.parameters["continuum"]
+                                        : nlohmann::json::object();
+    const std::string model = settings.value("model", "navier-stokes"), walls = settings.value("walls", "fixed");
     const nlohmann::json context = {
         {"particles", o->run}, {"continuum", o->base}, {"L_over_lambda", L / lambda}, {"knudsen", lambda / L},
         {"alpha", physics.value("alpha", 0.0)}, {"alpha_w", physics.value("alpha_w", 0.0)},
-        {"walls", continuum.parameters.contains("continuum") ? continuum.parameters["continuum"].value("walls", "fixed")
-                                                             : std::string("fixed")}};
+        {"model", model}, {"walls", walls}, {"model_label", continuum_label(model, walls)}};
     nlohmann::json flow = nullptr, structure = nullptr;
     if (is_flow) {
       flow = coupling::to_json(coupling::compare_flow_fields(particles, continuum));

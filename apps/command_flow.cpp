@@ -66,6 +66,7 @@ Action add_flow(CLI::App& app) {
                            {"zerog_version", version()},
                            {"parameters", c.parameters},
                            {"model", c.continuum.model},
+                           {"model_label", continuum_label(c)},
                            {"walls", to_string(c.continuum.walls)},
                            {"wall_coefficients", wall_coefficients_json(c, problem)},
                            {"start", start->empty() ? nlohmann::json(nullptr) : nlohmann::json(*start)},
@@ -97,9 +98,9 @@ Action add_flow(CLI::App& app) {
                            {"wall_seconds", solution.seconds},
                            {"grid", {grid.nx, grid.ny}}});
     fmt::print(
-        "{} walls: u_max = {:.4g}, {} cells, {} flow centres, T_center = {:.6g}, T in [{:.6g}, {:.6g}], "
+        "{}: u_max = {:.4g}, {} cells, {} flow centres, T_center = {:.6g}, T in [{:.6g}, {:.6g}], "
         "(P_yy - P_xx)/p in the bulk {:.4g} ({} Newton iterations, {} continuation steps, {:.3g} s)\n",
-        to_string(c.continuum.walls), d.u_max, d.cells.size(), d.flow_centres.size(), d.T_center, d.T_min, d.T_max,
+        continuum_label(c), d.u_max, d.cells.size(), d.flow_centres.size(), d.T_center, d.T_min, d.T_max,
         on_bins.normal_stress_difference_bulk, solution.newton_iterations, solution.continuation_steps,
         solution.seconds);
     return 0;

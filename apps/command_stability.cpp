@@ -64,6 +64,7 @@ Action add_stability(CLI::App& app) {
     write_field_file(std::filesystem::path(flags->output.out) / "stability.h5", fields);
     auto summary = continuum::spectrum_json(spectrum);
     summary.update({{"command", "stability"}, {"zerog_version", version()}, {"parameters", c.parameters},
+                    {"model", c.continuum.model}, {"model_label", continuum_label(c)},
                     {"grid", {grid.nx, grid.ny}}, {"unknowns", spectrum.unknowns},
                     {"wall_seconds", spectrum.seconds}, {"iterations", spectrum.iterations},
                     {"rate_unit", "1/tau"},

@@ -133,6 +133,7 @@ Action add_threshold(CLI::App& app) {
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     write_json_atomically(out / "summary.json",
                           {{"command", "threshold"}, {"zerog_version", version()}, {"parameters", c.parameters},
+                           {"model", c.continuum.model}, {"model_label", continuum_label(c)},
                            {"grid", c.continuum.grid}, {"critical_size", flags->critical_size},
                            {flags->critical_size ? "critical_sizes" : "thresholds", entries},
                            {"wall_seconds", seconds}, {"rate_unit", "1/tau"}});

@@ -88,13 +88,24 @@ def load_fields(path):
     return grid, fields, units, params
 
 
+def model_label(summary):
+    """The continuum model and walls of a summary.json ("R13, kinetic walls"); for outputs
+    older than the label, the model's key from the case."""
+    if summary.get("model_label"):
+        return summary["model_label"]
+    settings = summary.get("parameters", {}).get("continuum", {})
+    return (f"{summary.get('model', settings.get('model', 'navier-stokes'))}, "
+            f"{summary.get('walls', settings.get('walls', 'fixed'))} walls")
+
+
 def title_of(params, summary):
     p = params["physics"]
     text = (f"N = {p['N']}, L = {p['L_over_lambda']:.3g} $\\lambda$, "
             f"$\\alpha$ = {p['alpha']:g}, $\\alpha_w$ = {p['alpha_w']:g}")
     if summary and "u_max" in summary:
         error = f" $\\pm$ {summary['u_max_err']:.2g}" if "u_max_err" in summary else ""
-        walls = f" ({summary['walls']} walls)" if "walls" in summary else ""
+        walls = (f" ({summary['model_label']})" if "model_label" in summary
+                 else f" ({summary['walls']} walls)" if "walls" in summary else "")
         text += (f"\n$u_{{max}}$ = {summary['u_max']:.3g}{error}, "
                  f"{summary['n_cells']} cells, {summary['n_flow_centers']} flow centres{walls}")
     return text
@@ -206,11 +217,12 @@ def plot_flow_overlay(folder, run, target):
     pg, pf, pu, pparams = load_fields(os.path.join(run, "fields.h5"))
     summaries = [json.load(open(os.path.join(d, "summary.json"))) for d in (run, folder)]
     fig, axes = plt.subplots(3, 2, figsize=(11, 13))
-    profile_panels(axes, (cg, cf, cu), (pg, pf), f"Navier-Stokes flow ({summaries[1].get('walls', 'fixed')} walls)")
+    model = model_label(summaries[1])
+    profile_panels(axes, (cg, cf, cu), (pg, pf), f"steady flow: {model}")
     vmin = min(np.nanmin(pf["T"]), np.nanmin(cf["T"]))
     vmax = max(np.nanmax(pf["T"]), np.nanmax(cf["T"]))
     for ax, (g, f, summary, label) in zip(axes[2], [(pg, pf, summaries[0], "particles"),
-                                                     (cg, cf, summaries[1].get("bins", {}), "Navier-Stokes")]):
+                                                     (cg, cf, summaries[1].get("bins", {}), model)]):
         mesh = ax.pcolormesh(g["x_edges_lambda"], g["y_edges_lambda"], f["T"], cmap="inferno", vmin=vmin, vmax=vmax)
         speed = np.hypot(f["j_x"], f["j_y"])
         if np.nanmax(speed) > 0:
@@ -223,7 +235,8 @@ def plot_flow_overlay(folder, run, target):
                      "(circles counter-clockwise)", fontsize=9)
         ax.set_xlabel(r"$x/\lambda$")
         fig.colorbar(mesh, ax=ax, label="T [T0]")
-    fig.suptitle("continuum: " + title_of(cparams, None) + "\nparticles: " + title_of(pparams, None), fontsize=9)
+    fig.suptitle(f"continuum ({model}): " + title_of(cparams, None) + "\nparticles: " + title_of(pparams, None),
+                 fontsize=9)
     save(fig, target, "flow_vs_particles.png")
 
 
@@ -424,7 +437,7 @@ def plot_stability(folder):
     ax.axvline(0, color="k", lw=0.6)
     ax.set_xlabel(r"Re $s$ [1/$\tau$]")
     ax.set_ylabel(r"Im $s$ [1/$\tau$]")
-    ax.set_title("spectrum nearest zero: " + label, fontsize=9)
+    ax.set_title(f"{model_label(summary)}: spectrum nearest zero\n{label}", fontsize=9)
     ax.legend(fontsize=8)
     save(fig, folder, "spectrum.png")
 
@@ -449,7 +462,7 @@ def plot_stability(folder):
             a.set_aspect("equal")
             a.set_xlabel(r"x [$\lambda$]")
             a.set_ylabel(r"y [$\lambda$]")
-    fig.suptitle("leading modes: " + label, fontsize=10)
+    fig.suptitle(f"{model_label(summary)}: leading modes, {label}", fontsize=10)
     save(fig, folder, "modes.png")
 
 
@@ -465,7 +478,7 @@ def plot_threshold(folder, summary):
     ax.set_xlabel(r"$\alpha_w$" if parameter == "alpha_w" else r"L / $\lambda$")
     ax.set_ylabel(r"leading growth rate Re $s$ [1/$\tau$]")
     ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
-    ax.set_title("Navier-Stokes stability of the base state", fontsize=10)
+    ax.set_title(f"{model_label(summary)}: leading growth rate", fontsize=10)
     save(fig, folder, "growth.png")
     if "thresholds" not in summary:
         return
@@ -490,7 +503,7 @@ def plot_threshold(folder, summary):
     ax.set_xlabel(r"$\alpha$")
     ax.set_ylabel(r"$\alpha_w^{th}$")
     ax.legend(fontsize=7, loc="lower left")
-    ax.set_title("Navier-Stokes onset threshold of the base state", fontsize=10)
+    ax.set_title(f"{model_label(summary)}: onset threshold", fontsize=10)
     save(fig, folder, "threshold.png")
 
 

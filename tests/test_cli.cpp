@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -477,6 +478,34 @@ TEST(Flow, WritesFieldsAndSummaryPlotsAndComparesWithParticles) {
     for (const char* key : {"u_max", "n_cells", "cells", "n_flow_centers", "flow_centers", "lower_left_sign"})
       EXPECT_TRUE(c["structure"][side].contains(key)) << side << " " << key;
   EXPECT_TRUE(fs::exists(base / "cmp" / "plots" / "flow_vs_particles.png"));
+}
+
+TEST(Labels, EveryContinuumOutputNamesItsModel) {
+  // An R13 flow, its stability and its comparison with particles each say R13 (they said
+  // "Navier-Stokes" or nothing of the model).
+  const auto file = write_case("labels.toml", "[physics]\nL_over_lambda = 1.875\nalpha = 0.9\nalpha_w = 0.5\n"
+                                              "[particles]\nwarmup = 100\nsample = 500\ngrid = [6, 6]\n"
+                                              "[continuum]\ngrid = [12, 12]\nwalls = \"kinetic\"\nmodel = \"r13\"\n")
+                        .string();
+  const fs::path base = fs::temp_directory_path() / "zerog_cli_labels";
+  fs::remove_all(base);
+  auto r = run("flow " + file + " --out " + (base / "flow").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("R13, kinetic walls: u_max = "), std::string::npos) << r.output;
+  EXPECT_EQ(read_summary(base / "flow")["model_label"], "R13, kinetic walls");
+  r = run("stability " + file + " --start " + (base / "flow").string() + " --nev 2 --modes 0 --out " +
+          (base / "stability").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(read_summary(base / "stability")["model_label"], "R13, kinetic walls");
+  ASSERT_EQ(run("simulate --quiet " + file + " --out " + (base / "run").string()).status, 0);
+  r = run("compare " + (base / "run").string() + " " + (base / "flow").string() + " --out " + (base / "cmp").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto context = read_summary(base / "cmp")["context"];
+  EXPECT_EQ(context["model"], "r13");
+  EXPECT_EQ(context["model_label"], "R13, kinetic walls");
+  std::ifstream report(base / "cmp" / "report.md");
+  const std::string text((std::istreambuf_iterator<char>(report)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("(R13, kinetic walls)"), std::string::npos) << text.substr(0, 400);
 }
 
 TEST(Flow, StartsFromAnEarlierFlowOnAnotherGrid) {

@@ -330,6 +330,13 @@ std::string_view to_string(WallKind kind) {
 
 std::string_view to_string(ContinuumWalls walls) { return walls == ContinuumWalls::kinetic ? "kinetic" : "fixed"; }
 
+std::string continuum_label(std::string_view model_key, std::string_view walls) {
+  const auto* model = find_continuum_model(model_key);
+  return fmt::format("{}, {} walls", model ? model->label : model_key, walls);
+}
+
+std::string continuum_label(const Case& c) { return continuum_label(c.continuum.model, to_string(c.continuum.walls)); }
+
 Override parse_override(std::string_view text) {
   const auto eq = text.find('=');
   if (eq == std::string_view::npos || eq == 0)

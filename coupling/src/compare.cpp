@@ -95,10 +95,10 @@ std::string markdown_report(const std::vector<FieldComparison>& comparisons, con
   std::string text = steady_flow ? "# Particles against the continuum steady flow\n\n"
                                  : "# Particles against the continuum base state\n\n";
   text += fmt::format(
-      "Particle run `{}`, {} `{}` ({} walls); L = {:.4g} lambda, Knudsen number {:.4g}, alpha = {}, "
+      "Particle run `{}`, {} `{}` ({}); L = {:.4g} lambda, Knudsen number {:.4g}, alpha = {}, "
       "alpha_w = {}.\n\n",
       context.value("particles", ""), steady_flow ? "flow" : "base state", context.value("continuum", ""),
-      context.value("walls", "fixed"), context.value("L_over_lambda", 0.0), context.value("knudsen", 0.0),
+      context.value("model_label", "Navier-Stokes, fixed walls"), context.value("L_over_lambda", 0.0), context.value("knudsen", 0.0),
       context.value("alpha", 0.0), context.value("alpha_w", 0.0));
   text +=
       "Relative difference (particle - continuum) / continuum, mean over the bins of each region, with its "

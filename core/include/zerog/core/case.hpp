@@ -210,6 +210,11 @@ double sample_interval(const Case& c);
 /// wall in use (T_wall without thermal walls: the gas keeps its initial temperature).
 double collision_frequency(const Case& c);
 
+/// The continuum model and wall conditions as figures, reports and messages name them:
+/// "R13, kinetic walls" (the model's label from kContinuumModels; an unknown key as it is).
+std::string continuum_label(std::string_view model_key, std::string_view walls);
+std::string continuum_label(const Case& c);
+
 /// Throws InputError (OutOfScope where it applies) naming the key, the value and what is
 /// accepted if `use` cannot run the case.
 void check_case_for(const Case& c, CaseUse use, const ResourceLimits& limits = ResourceLimits::of_this_machine());
