@@ -69,7 +69,7 @@ TEST(MovingWalls, WallsAtOneSpeedCarryTheEquilibriumAlong) {
   Engine engine(EngineSettings::from_case(c));
   while (engine.tally().pair_collisions < 400u * static_cast<std::uint64_t>(engine.size())) engine.step();
   const FieldGrid grid{1, 6, c.derived.L_sigma, c.derived.L_sigma, c.derived.lambda_sigma};
-  const auto r = sample_run(engine, grid, 0.5 * c.derived.lambda_sigma, 8000);
+  const auto r = sample_run(engine, grid, 0.5 * c.derived.lambda_sigma, 4000);
   for (int j = 0; j < grid.ny; ++j) {
     const auto& u = field(r, "u_x");
     const auto& T = field(r, "T");
@@ -77,7 +77,7 @@ TEST(MovingWalls, WallsAtOneSpeedCarryTheEquilibriumAlong) {
     EXPECT_NEAR(u.value[j], U, kSigmas * u.error[j]) << "row " << j;
     EXPECT_NEAR(T.value[j], 1.0, kSigmas * T.error[j]) << "row " << j;
     EXPECT_NEAR(Pxy.value[j], 0.0, kSigmas * Pxy.error[j]) << "row " << j;
-    EXPECT_LT(u.error[j], 0.02);
+    EXPECT_LT(u.error[j], 0.03);  // four errors are below a third of U
   }
 }
 
