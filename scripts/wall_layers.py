@@ -24,7 +24,8 @@ squares) to the bins beyond K local mean free paths of both walls only: T^(3/2) 
 (the heat flux -kappa0 sqrt(T) dT/dy is uniform), u_x linear (the stress is uniform). Error
 bars: a parametric bootstrap over the bins' own error bars (taken as independent).
 
-With several runs of one flow at different L / lambda, the coefficients are also
+Several runs of one box are replicas: their mean, with the spread of their values over
+sqrt(k) as its error. With runs at several L / lambda, the coefficients are also
 extrapolated to Kn = lambda / L -> 0 by a weighted straight line in Kn.
 
 Python 3 with numpy and h5py (Debian: python3-numpy, python3-h5py).
@@ -210,21 +211,38 @@ def report(folders, bulk_paths):
                      **coefficients})
     if not runs:
         raise ValueError("; ".join(skipped))
-    limits = {}
+    limits, replicas = {}, {}
     for kind in ("jump", "slip"):
         for wall in WALLS + ("mean",):
-            points = []
+            by_size = {}
             for r in runs:
                 if wall == "mean" and f"{kind}_bottom" in r:
                     v = 0.5 * (r[f"{kind}_bottom"]["value"] + r[f"{kind}_top"]["value"])
                     e = 0.5 * math.hypot(r[f"{kind}_bottom"]["error"], r[f"{kind}_top"]["error"])
-                    points.append((1 / r["L_over_lambda"], v, e))
                 elif f"{kind}_{wall}" in r:
-                    points.append((1 / r["L_over_lambda"], r[f"{kind}_{wall}"]["value"], r[f"{kind}_{wall}"]["error"]))
+                    v, e = r[f"{kind}_{wall}"]["value"], r[f"{kind}_{wall}"]["error"]
+                else:
+                    continue
+                by_size.setdefault(float(f"{r['L_over_lambda']:.4g}"), []).append((v, e))
+            # Runs of one box are replicas: their mean, with the spread of their values as its
+            # error (the bootstrap over one run's bins misses the bins' correlations).
+            points = []
+            for L, values in sorted(by_size.items()):
+                v = np.array([x[0] for x in values])
+                if len(values) >= 2:
+                    e = float(v.std(ddof=1) / math.sqrt(len(values)))
+                    boot = float(np.median([x[1] for x in values]))
+                    replicas[f"{kind}_{wall}_L{L:g}"] = {"L_over_lambda": L, "replicas": len(values),
+                                                        "mean": float(v.mean()), "error": e,
+                                                        "spread_over_bootstrap": float(v.std(ddof=1)) / boot
+                                                        if boot > 0 else None}
+                else:
+                    e = values[0][1]
+                points.append((1 / L, float(v.mean()), e))
             limit = extrapolate(points)
             if limit:
                 limits[f"{kind}_{wall}"] = limit
-    return {"bulk_paths": bulk_paths, "runs": runs, "skipped": skipped, "kn_to_zero": limits}
+    return {"bulk_paths": bulk_paths, "runs": runs, "skipped": skipped, "replicas": replicas, "kn_to_zero": limits}
 
 
 def print_report(result):
@@ -240,6 +258,9 @@ def print_report(result):
             chi2 = "noise-free" if r["noise_free"] else f"{r[chi]:.2f}"
             print(f"{r['run'][-40:]:40s} {r['L_over_lambda']:8.3g} {kind:>5s} "
                   f"{b['value']:8.4f} +- {b['error']:.4f} {t['value']:8.4f} +- {t['error']:.4f} {chi2:>13s}")
+    for key, r in result["replicas"].items():
+        ratio = f", spread {r['spread_over_bootstrap']:.2f} x the bootstrap error" if r["spread_over_bootstrap"] else ""
+        print(f"replicas: {key:18s} {r['mean']:.4f} +- {r['error']:.4f} ({r['replicas']} runs{ratio})")
     for key, limit in result["kn_to_zero"].items():
         print(f"Kn -> 0: {key:12s} {limit['value']:.4f} +- {limit['error']:.4f} (slope {limit['slope']:.3g}, "
               f"chi2 {limit['chi2']:.2f} over {limit['points']} runs)")
@@ -326,6 +347,12 @@ def self_test():
         limit = result["kn_to_zero"]["jump_mean"]
         if abs(limit["value"] - 3.9) > 4 * limit["error"] + 0.01 * 3.9:
             failures.append(f"Kn -> 0 jump {limit['value']:.4f} +- {limit['error']:.4f}, true 3.9")
+        # Replicas of one box (other noise): combined, their spread as the error, no crash.
+        replica = os.path.join(tmp, "L20-replica")
+        synthetic_run(replica, 20.0, jump=3.9, slip=1.3, layer_depth=0.8, noise=2e-4, rng=rng)
+        combined = report([folders[1], replica], bulk_paths=4)["replicas"].get("jump_mean_L20")
+        if not combined or combined["replicas"] != 2 or abs(combined["mean"] - 3.9) > 0.05:
+            failures.append(f"two replicas at L = 20 were not combined: {combined}")
         # A run without the bulk bins it needs is refused with the reason.
         try:
             report([folders[0]], bulk_paths=6)
