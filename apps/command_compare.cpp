@@ -32,7 +32,7 @@ Action add_compare(CLI::App& app) {
   struct Options {
     std::string run, base, out = "out/compare", continuum;
     std::vector<std::string> set;
-    bool overwrite = false;
+    bool overwrite = false, allow_mismatch = false;
     int grid = 0, steps = 10, nev = 8;
   };
   auto o = std::make_shared<Options>();
@@ -40,6 +40,10 @@ Action add_compare(CLI::App& app) {
   command->add_option("base", o->base, "Base-state or flow folder (zerog basestate, zerog flow), for a single run");
   command->add_option("--out", o->out, "Output folder")->default_val("out/compare");
   command->add_flag("--overwrite", o->overwrite, "Reuse an --out folder that holds a finished comparison");
+  command->add_flag("--allow-mismatch", o->allow_mismatch,
+                    "Single run: compare although the run and the continuum state differ in their physics (alpha, "
+                    "alpha_w, L/lambda, wall temperatures, gravity); the differences are recorded in summary.json and "
+                    "report.md. Without it such a comparison is refused");
   command->add_option("--continuum", o->continuum, "Sweep: a zerog threshold folder with the continuum thresholds");
   command->add_option("--continuum-grid", o->grid, "Sweep: continuum grid side (default: the case's continuum.grid)")
       ->check(CLI::Range(4, 4096));
@@ -53,6 +57,9 @@ Action add_compare(CLI::App& app) {
     if (!o->base.empty() && !o->set.empty())
       throw InputError(
           "--set applies to zerog compare SWEEP_DIR; a single comparison takes the continuum folder as it is");
+    if (o->base.empty() && o->allow_mismatch)
+      throw InputError("--allow-mismatch applies to a single comparison (RUN_DIR BASE_DIR); a sweep's points are "
+                       "compared with continuum states of their own physics");
     if (o->base.empty()) {
       if (!fs::exists(fs::path(o->run) / "sweep.json"))
         throw InputError(fmt::format("{}: neither a sweep folder (sweep.json) nor, without BASE_DIR, comparable", o->run));
@@ -93,7 +100,7 @@ Action add_compare(CLI::App& app) {
                                         ? continuum.parameters["continuum"]
                                         : nlohmann::json::object();
     const std::string model = settings.value("model", "navier-stokes"), walls = settings.value("walls", "fixed");
-    const nlohmann::json context = {
+    nlohmann::json context = {
         {"particles", o->run}, {"continuum", o->base}, {"L_over_lambda", L / lambda}, {"knudsen", lambda / L},
         {"alpha", physics.value("alpha", 0.0)}, {"alpha_w", physics.value("alpha_w", 0.0)},
         {"model", model}, {"walls", walls}, {"model_label", continuum_label(model, walls)}};
@@ -105,10 +112,22 @@ Action add_compare(CLI::App& app) {
         throw InputError(fmt::format("{} or {}: no summary.json (finished runs are expected)", o->run, o->base));
       structure = coupling::flow_structure(read_json(run_summary), read_json(flow_summary), L / lambda);
     }
-    for (const char* key : {"alpha", "alpha_w", "L_over_lambda"})
-      if (std::abs(particles.parameters["physics"].value(key, 0.0) - continuum.parameters["physics"].value(key, 0.0)) >
-          1e-9 * (1 + std::abs(particles.parameters["physics"].value(key, 0.0))))
-        fmt::print(stderr, "zerog compare: warning: physics.{} differs between the particle run and the base state\n", key);
+    // Fields of other physics are not comparable: refused, or recorded where the user allows it.
+    const char* state = is_flow ? "flow" : "base state";
+    nlohmann::json mismatch = nlohmann::json::array();
+    std::string differences;
+    for (const char* key : {"alpha", "alpha_w", "L_over_lambda", "T_bottom", "T_top", "T_wall", "gravity"}) {
+      const double a = particles.parameters["physics"].value(key, 0.0), b = continuum.parameters["physics"].value(key, 0.0);
+      if (std::abs(a - b) <= 1e-9 * (1 + std::abs(a))) continue;
+      mismatch.push_back({{"key", std::string("physics.") + key}, {"particles", a}, {"continuum", b}});
+      differences += fmt::format("{}physics.{} = {:g} in the particle run, {:g} in the {}", differences.empty() ? "" : "; ",
+                                 key, a, b, state);
+    }
+    if (!mismatch.empty() && !o->allow_mismatch)
+      throw InputError(fmt::format("{} and {}: {}; accepted: a run and a {} of the same physics, or --allow-mismatch "
+                                   "to compare them anyway (the differences are then recorded in the outputs)",
+                                   o->run, o->base, differences, state));
+    context["mismatch"] = mismatch;
     prepare_output_on_rank0({o->out, o->overwrite});
     const fs::path out = o->out;
     write_json_atomically(out / "comparison.json", {{"particles", fs::absolute(o->run).string()},

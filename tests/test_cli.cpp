@@ -508,6 +508,32 @@ TEST(Labels, EveryContinuumOutputNamesItsModel) {
   EXPECT_NE(text.find("(R13, kinetic walls)"), std::string::npos) << text.substr(0, 400);
 }
 
+TEST(Compare, OtherPhysicsIsRefusedOrRecordedWhenAllowed) {
+  // A run at alpha_w = 0.5 against a flow at 0.7: refused (exit 2, naming the key and both
+  // values); with --allow-mismatch compared, the difference in summary.json and report.md.
+  const auto file = write_case("mismatch.toml", "[physics]\nL_over_lambda = 1.875\nalpha = 0.9\nalpha_w = 0.5\n"
+                                                "[particles]\nwarmup = 50\nsample = 300\ngrid = [6, 6]\n"
+                                                "[continuum]\ngrid = [8, 8]\n")
+                        .string();
+  const fs::path base = fs::temp_directory_path() / "zerog_cli_mismatch";
+  fs::remove_all(base);
+  ASSERT_EQ(run("simulate --quiet " + file + " --out " + (base / "run").string()).status, 0);
+  ASSERT_EQ(run("flow " + file + " --set physics.alpha_w=0.7 --out " + (base / "flow").string()).status, 0);
+  const std::string compare = "compare " + (base / "run").string() + " " + (base / "flow").string() + " --out ";
+  auto r = run(compare + (base / "refused").string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("physics.alpha_w = 0.5 in the particle run, 0.7 in the flow"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(base / "refused" / "summary.json"));
+  r = run(compare + (base / "allowed").string() + " --allow-mismatch");
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto mismatch = read_summary(base / "allowed")["context"]["mismatch"];
+  ASSERT_EQ(mismatch.size(), 1u) << mismatch.dump();
+  EXPECT_EQ(mismatch[0]["key"], "physics.alpha_w");
+  std::ifstream report(base / "allowed" / "report.md");
+  const std::string text((std::istreambuf_iterator<char>(report)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("**Not the same physics**"), std::string::npos) << text.substr(0, 400);
+}
+
 TEST(Flow, StartsFromAnEarlierFlowOnAnotherGrid) {
   // Kinetic Navier-Stokes has one steady flow here: Newton from a coarser grid's flow
   // (interpolated) finds the same one as from the base state.

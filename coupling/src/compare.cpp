@@ -100,6 +100,13 @@ std::string markdown_report(const std::vector<FieldComparison>& comparisons, con
       context.value("particles", ""), steady_flow ? "flow" : "base state", context.value("continuum", ""),
       context.value("model_label", "Navier-Stokes, fixed walls"), context.value("L_over_lambda", 0.0), context.value("knudsen", 0.0),
       context.value("alpha", 0.0), context.value("alpha_w", 0.0));
+  if (const auto mismatch = context.value("mismatch", nlohmann::json::array()); !mismatch.empty()) {
+    text += "**Not the same physics** (compared with --allow-mismatch):";
+    for (const auto& m : mismatch)
+      text += fmt::format(" {} = {:g} in the particle run, {:g} in the continuum;", m.value("key", ""),
+                          m.value("particles", 0.0), m.value("continuum", 0.0));
+    text += " the differences below include theirs.\n\n";
+  }
   text +=
       "Relative difference (particle - continuum) / continuum, mean over the bins of each region, with its "
       "standard error from the particle error bars (bulk: bins more than one mean free path, or a quarter "
