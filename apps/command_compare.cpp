@@ -110,7 +110,7 @@ Action add_compare(CLI::App& app) {
       const fs::path run_summary = fs::path(o->run) / "summary.json", flow_summary = fs::path(o->base) / "summary.json";
       if (!fs::exists(run_summary) || !fs::exists(flow_summary))
         throw InputError(fmt::format("{} or {}: no summary.json (finished runs are expected)", o->run, o->base));
-      structure = coupling::flow_structure(read_json(run_summary), read_json(flow_summary), L / lambda);
+      structure = coupling::flow_structure(read_json(run_summary), read_json(flow_summary));
     }
     // Fields of other physics are not comparable: refused, or recorded where the user allows it.
     const char* state = is_flow ? "flow" : "base state";

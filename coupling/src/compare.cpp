@@ -177,11 +177,14 @@ std::string markdown_report(const std::vector<FieldComparison>& comparisons, con
     text += fmt::format("| flow centres | {}: {} | {}: {} |\n", p["n_flow_centers"].get<int>(),
                         centre_list(p["flow_centers"]), c["n_flow_centers"].get<int>(), centre_list(c["flow_centers"]));
     auto sense = [](const nlohmann::json& s) {
-      return s.is_null()        ? std::string("no cell")
+      return s.is_null()        ? std::string("not resolved")
              : s.get<int>() > 0 ? std::string("counter-clockwise")
                                 : std::string("clockwise");
     };
-    text += fmt::format("| lower-left cell turns | {} | {} |\n\n", sense(p["lower_left_sign"]),
+    const std::string pattern = structure.contains("sense_pattern") && structure["sense_pattern"].is_string()
+                                    ? fmt::format("the sign of the {} amplitude", structure["sense_pattern"].get<std::string>())
+                                    : std::string("no amplitude resolved by the particles");
+    text += fmt::format("| lower-left cell turns ({}) | {} | {} |\n\n", pattern, sense(p["lower_left_sign"]),
                         sense(c["lower_left_sign"]));
     if (!p["lower_left_sign"].is_null() && !c["lower_left_sign"].is_null())
       text += p["lower_left_sign"] == c["lower_left_sign"] ? "Both turn the same way.\n"
@@ -271,17 +274,7 @@ nlohmann::json to_json(const std::vector<FlowFieldComparison>& comparisons) {
   return j;
 }
 
-nlohmann::json flow_structure(const nlohmann::json& particle_summary, const nlohmann::json& flow_summary,
-                              double L_over_lambda) {
-  auto lower_left = [&](const nlohmann::json& cells) {
-    nlohmann::json sign = nullptr;
-    double best = -1;
-    for (const auto& c : cells)
-      if (c["x"].get<double>() < 0.5 * L_over_lambda && c["y"].get<double>() < 0.5 * L_over_lambda &&
-          c["significance"].get<double>() > best)
-        best = c["significance"].get<double>(), sign = c["sign"];
-    return sign;
-  };
+nlohmann::json flow_structure(const nlohmann::json& particle_summary, const nlohmann::json& flow_summary) {
   auto side = [&](const nlohmann::json& s) {
     nlohmann::json out{{"u_max", s.value("u_max", 0.0)},
                        {"n_cells", s.value("n_cells", 0)},
@@ -290,11 +283,29 @@ nlohmann::json flow_structure(const nlohmann::json& particle_summary, const nloh
                        {"flow_centers", s.value("flow_centers", nlohmann::json::array())}};
     if (s.contains("u_max_err")) out["u_max_err"] = s["u_max_err"];
     out["amplitudes"] = s.value("amplitudes", nlohmann::json::array());
-    out["lower_left_sign"] = lower_left(out["cells"]);
     return out;
   };
   nlohmann::json j{{"particles", side(particle_summary)},
                    {"continuum", side(flow_summary.value("bins", nlohmann::json::object()))}};
+  // The sense of rotation has one definition, the sign of the pattern amplitude the particles
+  // resolve best (A > 0: the lower-left cell clockwise), read the same on both sides. (The
+  // strongest detected cell of a quadrant is no definition: an eight-cell quadrant holds two
+  // cells of opposite senses.)
+  std::string pattern;
+  double best = 2;  // resolved: |A| above two standard errors
+  for (const auto& a : j["particles"]["amplitudes"]) {
+    if (!a["value"].is_number() || !a["error"].is_number() || !(a["error"].get<double>() > 0)) continue;
+    const double z = std::abs(a["value"].get<double>()) / a["error"].get<double>();
+    if (z > best) best = z, pattern = a["name"].get<std::string>();
+  }
+  j["sense_pattern"] = pattern.empty() ? nlohmann::json(nullptr) : nlohmann::json(pattern);
+  for (const char* name : {"particles", "continuum"}) {
+    nlohmann::json sign = nullptr;  // +1 counter-clockwise, as the cells' signs
+    for (const auto& a : j[name]["amplitudes"])
+      if (!pattern.empty() && a["name"] == pattern && a["value"].is_number() && a["value"].get<double>() != 0)
+        sign = a["value"].get<double>() > 0 ? -1 : 1;
+    j[name]["lower_left_sign"] = sign;
+  }
   j["same_sense"] = !j["particles"]["lower_left_sign"].is_null() &&
                     j["particles"]["lower_left_sign"] == j["continuum"]["lower_left_sign"];
   return j;

@@ -54,10 +54,10 @@ nlohmann::json to_json(const std::vector<FlowFieldComparison>& comparisons);
 
 /// The convective structure side by side, from the particle run's summary.json and the
 /// continuum flow's summary.json ("bins": its diagnostics on the particle bins): u_max,
-/// cells, flow centres, and the sense of rotation of the strongest cell in the lower-left
-/// quadrant (+1 counter-clockwise).
-nlohmann::json flow_structure(const nlohmann::json& particle_summary, const nlohmann::json& flow_summary,
-                              double L_over_lambda);
+/// cells, flow centres, and the sense of rotation of the lower-left cell (+1 counter-
+/// clockwise) on both sides from one definition: the sign of the amplitude of the pattern
+/// the particles resolve best (`sense_pattern`; none below two standard errors).
+nlohmann::json flow_structure(const nlohmann::json& particle_summary, const nlohmann::json& flow_summary);
 
 /// A Markdown report stating, with numbers, where the two agree within error and where not;
 /// `flow` and `structure` (null for a base state) add the flow's sections.
