@@ -16,8 +16,9 @@ namespace zerog::app {
 Action add_stability(CLI::App& app) {
   auto* command = app.add_subcommand(
       "stability",
-      "Linear stability of the steady state (granular Navier-Stokes, MAC finite volumes on continuum.grid): the\n"
-      "hydrostatic base state, or with kinetic walls or gravity the steady flow of zerog flow;\n"
+      "Linear stability of the steady state of continuum.model (navier-stokes, grad13 or r13; MAC finite volumes on\n"
+      "continuum.grid): the hydrostatic base state, or with kinetic walls, gravity or a 13-moment model the steady\n"
+      "flow of zerog flow;\n"
       "the eigenvalues nearest zero of s B q = A q with SLEPc shift-and-invert Krylov-Schur (options prefix stab_,\n"
       "after --, e.g. -- -stab_eps_nev 24), growth rates and frequencies in 1/tau, by reflection-symmetry sector.\n"
       "Writes DIR/stability.h5 (base state and leading modes) and summary.json");

@@ -19,7 +19,8 @@ namespace zerog::app {
 Action add_threshold(CLI::App& app) {
   auto* command = app.add_subcommand(
       "threshold",
-      "Onset of the Navier-Stokes instability of the base state. For each --alpha and --box: alpha_w^th, where the\n"
+      "Onset of the instability of the steady state of continuum.model (navier-stokes, grad13 or r13; the base state,\n"
+      "or the steady flow with kinetic walls). For each --alpha and --box: alpha_w^th, where the\n"
       "leading growth rate crosses zero (scan alpha_w from 1 down to 0 in --steps, then bisection to --tolerance),\n"
       "with the critical mode's sector and frequency; or, with --critical-size, the box size L/lambda at which the\n"
       "case's (alpha, alpha_w) turns unstable (scan --sizes upward). Grid: continuum.grid. Resumable: the same command\n"

@@ -97,7 +97,7 @@ int prepare_output_on_rank0(const OutputOptions& options) {
 
 int main(int argc, char** argv) {
   using namespace zerog;
-  CLI::App app{"zerog: convection in dilute granular gases (particles and granular Navier-Stokes).\n"
+  CLI::App app{"zerog: convection in dilute granular gases (particles, and granular Navier-Stokes, Grad13 and R13).\n"
                "Units: length sigma (disk diameter), mass m, temperature T0 (thermal walls), "
                "time tau = sqrt(m sigma^2 / T0)."};
   std::string version_text = std::string("zerog ") + version();
