@@ -95,3 +95,8 @@ set_tests_properties(doc_tables PROPERTIES LABELS unit)
 # jump, slip and Knudsen layer.
 add_test(NAME wall_layers_self_test COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/wall_layers.py --self-test)
 set_tests_properties(wall_layers_self_test PROPERTIES LABELS unit)
+
+# Every option of every command's --help is in its entry of docs/commands.md.
+add_test(NAME help_in_docs COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/help_in_docs.py $<TARGET_FILE:zerog>
+         ${PROJECT_SOURCE_DIR}/docs/commands.md)
+set_tests_properties(help_in_docs PROPERTIES LABELS unit)
