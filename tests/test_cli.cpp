@@ -4,7 +4,6 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <iterator>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -503,8 +502,7 @@ TEST(Labels, EveryContinuumOutputNamesItsModel) {
   const auto context = read_summary(base / "cmp")["context"];
   EXPECT_EQ(context["model"], "r13");
   EXPECT_EQ(context["model_label"], "R13, kinetic walls");
-  std::ifstream report(base / "cmp" / "report.md");
-  const std::string text((std::istreambuf_iterator<char>(report)), std::istreambuf_iterator<char>());
+  const std::string text = read_text(base / "cmp" / "report.md");
   EXPECT_NE(text.find("(R13, kinetic walls)"), std::string::npos) << text.substr(0, 400);
 }
 
@@ -529,8 +527,7 @@ TEST(Compare, OtherPhysicsIsRefusedOrRecordedWhenAllowed) {
   const auto mismatch = read_summary(base / "allowed")["context"]["mismatch"];
   ASSERT_EQ(mismatch.size(), 1u) << mismatch.dump();
   EXPECT_EQ(mismatch[0]["key"], "physics.alpha_w");
-  std::ifstream report(base / "allowed" / "report.md");
-  const std::string text((std::istreambuf_iterator<char>(report)), std::istreambuf_iterator<char>());
+  const std::string text = read_text(base / "allowed" / "report.md");
   EXPECT_NE(text.find("**Not the same physics**"), std::string::npos) << text.substr(0, 400);
 }
 
@@ -610,10 +607,7 @@ TEST(Compare, QuickSweepAgainstNavierStokesEndToEnd) {
     const auto& T = p["fields"]["T"]["bulk"];
     EXPECT_LE(std::abs(T["relative_difference"].get<double>()), 3 * T["error"].get<double>()) << T;
   }
-  const std::string report = [&] {
-    std::ifstream in(out / "report.md");
-    return std::string(std::istreambuf_iterator<char>(in), {});
-  }();
+  const std::string report = read_text(out / "report.md");
   EXPECT_NE(report.find("## Onset thresholds"), std::string::npos);
   for (const char* png : {"fields_vs_knudsen.png", "map_L1.877.png"}) EXPECT_TRUE(fs::exists(out / "plots" / png)) << png;
 

@@ -169,7 +169,7 @@ FlowSolution solve_flow(const FlowProblem& p, const Case& c, const FlowGrid& g, 
       solver.problem() = start_problem;
       if (!solver.solve(q, solution))
         throw RuntimeFailure(fmt::format("no steady {} state found: Newton from the Navier-Stokes flow fails even "
-                             "without sidewall loss and gravity",
+                                         "without sidewall loss and gravity",
                                          p.info().label));
       const double loss = 1 - p.alpha_w * p.alpha_w;
       continue_to_one(
