@@ -293,17 +293,23 @@ TEST(Messages, FailedWriteGivesTheOperatingSystemsReason) {
 
 namespace {
 
-TEST(WallCoefficients, MaxwellByDefaultOthersRecordedAndBadOnesRefused) {
-  const auto maxwell = parse_case(kLarge, "t");
+TEST(WallCoefficients, MeasuredByDefaultRecordedWithKineticWallsAndBadOnesRefused) {
+  const std::string kinetic = kLarge + "[continuum]\nwalls = \"kinetic\"\n";
+  const auto measured = parse_case(kinetic, "t");
+  EXPECT_DOUBLE_EQ(measured.continuum.jump_coefficient, kElasticDiskJumpCoefficient);
+  EXPECT_DOUBLE_EQ(measured.continuum.slip_coefficient, kElasticDiskSlipCoefficient);
+  EXPECT_EQ(measured.parameters["continuum"]["jump_coefficient"], kElasticDiskJumpCoefficient);
+  EXPECT_EQ(measured.parameters["continuum"]["slip_coefficient"], kElasticDiskSlipCoefficient);
+  // Fixed walls have no coefficients: none recorded, and one asked for is refused.
+  EXPECT_FALSE(parse_case(kLarge, "t").parameters["continuum"].contains("jump_coefficient"));
+  const auto ignored = refusal([&] { parse_case(kLarge + "[continuum]\nslip_coefficient = 1.3\n", "t"); });
+  EXPECT_NE(ignored.find("continuum.slip_coefficient"), std::string::npos) << ignored;
+  EXPECT_NE(ignored.find("walls = \"kinetic\""), std::string::npos) << ignored;
+  const auto maxwell = parse_case(kinetic + "jump_coefficient = 3.3421710328413337\n", "t");
   EXPECT_DOUBLE_EQ(maxwell.continuum.jump_coefficient, 4 * std::sqrt(2 * M_PI) / 3);
-  EXPECT_DOUBLE_EQ(maxwell.continuum.slip_coefficient, std::sqrt(M_PI / 2));
-  // Maxwell's leave a case's parameters as before the keys existed; others are recorded.
-  EXPECT_FALSE(maxwell.parameters["continuum"].contains("jump_coefficient"));
-  const auto other = parse_case(kLarge + "[continuum]\njump_coefficient = 4.2\n", "t");
-  EXPECT_EQ(other.parameters["continuum"]["jump_coefficient"], 4.2);
-  EXPECT_DOUBLE_EQ(other.parameters["continuum"]["slip_coefficient"], std::sqrt(M_PI / 2));
+  EXPECT_EQ(maxwell.parameters["continuum"]["slip_coefficient"], kElasticDiskSlipCoefficient);
   for (const char* bad : {"jump_coefficient = 0", "slip_coefficient = -1", "jump_coefficient = 1e3"}) {
-    const auto why = refusal([&] { parse_case(kLarge + "[continuum]\n" + bad + "\n", "t"); });
+    const auto why = refusal([&] { parse_case(kinetic + bad + "\n", "t"); });
     EXPECT_NE(why.find("continuum." + std::string(bad).substr(0, std::string(bad).find(' '))), std::string::npos)
         << why;
     EXPECT_NE(why.find("accepted 0 <"), std::string::npos) << why;

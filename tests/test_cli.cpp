@@ -619,8 +619,9 @@ TEST(Compare, QuickSweepAgainstNavierStokesEndToEnd) {
   const auto refused = run("compare " + sweep.string() + " --continuum-grid 16 --continuum " + kinetic.string() +
                            " --overwrite --out " + out.string());
   EXPECT_EQ(refused.status, 2) << refused.output;
-  EXPECT_NE(refused.output.find("its thresholds are of another case (continuum.walls = \"kinetic\" here, \"fixed\" requested)"),
-            std::string::npos) << refused.output;
+  EXPECT_NE(refused.output.find("its thresholds are of another case ("), std::string::npos) << refused.output;
+  EXPECT_NE(refused.output.find("continuum.walls = \"kinetic\" here, \"fixed\" requested)"), std::string::npos)
+      << refused.output;
 }
 
 TEST(Sweep, FailedPointIsRecordedReportedAndNotRerun) {

@@ -163,11 +163,12 @@ struct Continuum {
     const WallKind kind = p.walls[wall / 2];
     if (kind == WallKind::thermal) {
       if (condition == 0)
-        return q_in -
-               kinetic::thermal_wall_heat(T.v, pt.p.v, tau_nn, p.wall_temperature[wall], p.k.a2);  // sigma_tt = tau_nn
+        return q_in - p.heat_accommodation * kinetic::thermal_wall_heat(T.v, pt.p.v, tau_nn, p.wall_temperature[wall],
+                                                                          p.k.a2);  // sigma_tt = tau_nn
       const Jet& ut = x_wall ? pt.v : pt.u;
       const double du_in = in * (x_wall ? ut.x : ut.y), q_t = x_wall ? pt.qy.v : pt.qx.v;
-      return p.k.eta * std::sqrt(T.v) * du_in - kinetic::thermal_wall_shear(T.v, pt.p.v, ut.v, q_t, p.k.a2);
+      return p.k.eta * std::sqrt(T.v) * du_in -
+             p.shear_accommodation * kinetic::thermal_wall_shear(T.v, pt.p.v, ut.v, q_t, p.k.a2);
     }
     if (condition == 1) return pt.txy.v;
     if (kind == WallKind::inelastic)
@@ -316,7 +317,8 @@ TEST(Flow, ElasticGasBetweenEqualThermalWallsIsUniformWithKineticWalls) {
 
 TEST(Flow, ElasticFourierFlowHasTheDerivedTemperatureJump) {
   // Walls at 1.6 and 0.6 (periodic sides), L = 20 lambda: the discrete gas temperatures at the
-  // walls converge at second order to the exact solution with the jump condition.
+  // walls converge at second order to the exact solution with the jump condition as derived
+  // (Maxwell's coefficient, accommodation 1).
   const double L = 20, Tb = 1.6, Tt = 0.6;
   const auto exact = zerog::testing::fourier_exact(L, Tb, Tt);
   std::printf("exact: gas at the walls %.8f and %.8f (walls %.2f, %.2f), P~ %.8f\n", exact[0], exact[1], Tb, Tt,
@@ -325,7 +327,7 @@ TEST(Flow, ElasticFourierFlowHasTheDerivedTemperatureJump) {
   for (int n : {16, 32, 64}) {
     const Case c = flow_case(
         "[physics]\nL_over_lambda = 20\nalpha = 1\nT_bottom = 1.6\nT_top = 0.6\n[walls]\nx = "
-        "\"periodic\"\n[continuum]\nwalls = \"kinetic\"\ngrid = [4, " +
+        "\"periodic\"\n[continuum]\nwalls = \"kinetic\"\njump_coefficient = 3.3421710328413337\ngrid = [4, " +
         std::to_string(n) + "]\n");
     const auto p = FlowProblem::from_case(c);
     const FlowGrid g{4, n};

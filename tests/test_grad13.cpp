@@ -330,7 +330,8 @@ TEST(Grad13, ElasticFourierFlowHasTheKineticJumpAndNoNormalStress) {
   for (int n : {16, 32, 64}) {
     const Case c = parse_case(
         "[physics]\nL_over_lambda = 20\nalpha = 1\nT_bottom = 1.6\nT_top = 0.6\n[walls]\nx = "
-        "\"periodic\"\n[continuum]\nwalls = \"kinetic\"\nmodel = \"grad13\"\n",
+        "\"periodic\"\n[continuum]\nwalls = \"kinetic\"\nmodel = \"grad13\"\n"
+        "jump_coefficient = 3.3421710328413337\n",
         "t");
     const auto p = FlowProblem::from_case(c);
     const auto g = p.grid({4, n});
@@ -472,10 +473,11 @@ struct Continuum13 {
     if (r13()) return r13_wall(wall, condition, pt, in, q_in, sigma_nn, kind);
     if (kind == WallKind::thermal) {
       if (condition == 0)
-        return q_in - kinetic::thermal_wall_heat(pt.T.v, pt.p.v, -sigma_nn, p.wall_temperature[wall], p.k.a2);
+        return q_in - p.heat_accommodation *
+                          kinetic::thermal_wall_heat(pt.T.v, pt.p.v, -sigma_nn, p.wall_temperature[wall], p.k.a2);
       const double u_t = x_wall ? pt.v.v : pt.u.v, q_t = x_wall ? pt.qy.v : pt.qx.v;
       const double sigma_tn = in * pt.sxy.v;  // n = inward normal, t = +x or +y
-      return -sigma_tn - kinetic::thermal_wall_shear(pt.T.v, pt.p.v, u_t, q_t, p.k.a2);
+      return -sigma_tn - p.shear_accommodation * kinetic::thermal_wall_shear(pt.T.v, pt.p.v, u_t, q_t, p.k.a2);
     }
     if (condition == 1) return -pt.sxy.v;
     if (kind == WallKind::inelastic)
@@ -487,17 +489,17 @@ struct Continuum13 {
                   WallKind kind) const {
     namespace r = kinetic::r13;
     const bool x_wall = wall < 2;
-    // The wall conditions take R_tt = -(nu_R_sigma / nu_R) T sigma_tt (grad13.hpp).
-    const double R_tt = p.k.nu_R_sigma / p.k.nu_R * pt.T.v * sigma_nn;
+    const double R_tt = x_wall ? -R_xx(pt).v : R_xx(pt).v;  // R_yy = -R_xx
     const double m_ttt = x_wall ? m_yyy(pt).v : m_xxx(pt).v, m_nnn = in * (x_wall ? m_xxx(pt).v : m_yyy(pt).v);
     const double R_nt = in * R_xy(pt).v, sigma_nt = in * pt.sxy.v;
     const double u_t = x_wall ? pt.v.v : pt.u.v, q_t = x_wall ? pt.qy.v : pt.qx.v;
     const double T = pt.T.v, P = pt.p.v, Tw = p.wall_temperature[wall];
     if (kind == WallKind::thermal) {
       switch (condition) {
-        case 0: return q_in - r::thermal_wall_heat(T, P, -sigma_nn, R_tt, Tw, p.k.a2);
+        case 0: return q_in - p.heat_accommodation * r::thermal_wall_heat(T, P, -sigma_nn, R_tt, Tw, p.k.a2);
         case 1:
-          return -sigma_nt - kinetic::thermal_wall_shear(T, P, u_t, q_t, p.k.a2) + r::thermal_wall_shear_m(T, m_ttt);
+          return -sigma_nt - p.shear_accommodation * (kinetic::thermal_wall_shear(T, P, u_t, q_t, p.k.a2) -
+                                                      r::thermal_wall_shear_m(T, m_ttt));
         case 2: return m_nnn - r::thermal_wall_m_nnn(T, P, -sigma_nn, R_tt, Tw, p.k.a2);
         default: return R_nt - r::thermal_wall_R_nt(T, P, u_t, q_t, m_ttt, sigma_nt, q_in, m_nnn);
       }

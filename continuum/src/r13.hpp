@@ -47,7 +47,7 @@ class R13 : public Grad13<S, Read, R13<S, Read>> {
   S wall_heat_in(int wall, int k) const {
     const WallGas gas = wall_gas(wall, k);
     const S g(forcing(wall, 0, (k + 0.5) * tangent_step(wall)));
-    const S R_tt = wall_R_tt(gas);
+    const S R_tt = wall_R_tt(wall, k, gas);
     switch (kind(wall)) {
       case WallKind::thermal:
         return p_.heat_accommodation * kinetic::r13::thermal_wall_heat(gas.T, gas.p, -gas.sigma_nn, R_tt,
@@ -130,12 +130,13 @@ class R13 : public Grad13<S, Read, R13<S, Read>> {
     return 1.5 * Tf * sqrt(Tf) / p_.k.nu_m * (d_sxx + d_sxy);
   }
   /// R_xx at the centre of cell (i, j).
-  S Rxx(int i, int j) const {
+  S Rxx(int i, int j) const { return Rxx_gradient_part(i, j) - p_.k.nu_R_sigma / p_.k.nu_R * T(i, j) * Sxx(i, j); }
+  /// R_xx's part in the gradients of q, -(3 / (nu_R* sqrt T)) (d_x (T q_x / n) - d_y (T q_y / n)).
+  S Rxx_gradient_part(int i, int j) const {
     using std::sqrt;
-    const S Tc = T(i, j);
     const S d_x = (weight_x(i + 1, j) * Qx(i + 1, j) - weight_x(i, j) * Qx(i, j)) / hx_;
     const S d_y = (weight_y(i, j + 1) * Qy(i, j + 1) - weight_y(i, j) * Qy(i, j)) / hy_;
-    return -3.0 / (p_.k.nu_R * sqrt(Tc)) * (d_x - d_y) - p_.k.nu_R_sigma / p_.k.nu_R * Tc * Sxx(i, j);
+    return -3.0 / (p_.k.nu_R * sqrt(T(i, j))) * (d_x - d_y);
   }
   /// R_xy at corner (i, j); on a wall its wall condition, zero at the box's corners.
   S Rxy(int i, int j) const {
@@ -167,18 +168,24 @@ class R13 : public Grad13<S, Read, R13<S, Read>> {
   }
 
   // --- walls ------------------------------------------------------------------------------
-  /// R_tt at the wall, its part in sigma: -(nu_R_sigma / nu_R) T sigma_tt. Its gradient
-  /// part is left out of the wall conditions (docs/continuum.md: its wall value comes only
-  /// from cells whose own values depend on the condition, and the extrapolations tried were
-  /// inconsistent or unstable).
-  S wall_R_tt(const WallGas& gas) const { return p_.k.nu_R_sigma / p_.k.nu_R * gas.T * gas.sigma_nn; }
+  /// R_tt at wall face k: its part in sigma, (nu_R_sigma / nu_R) T sigma_nn, from the wall's
+  /// gas, and its gradient part continued to the wall quadratically from the cells at depth
+  /// 1, 2, 3 (centres at 3h/2, 5h/2, 7h/2). The first cell's own gradient part reads the wall's
+  /// heat flux, which reads R_tt; without the gradient part R13 conducts heat into a 1D
+  /// layer as if R_tt vanished at the wall, which makes it hotter than Grad13
+  /// (docs/continuum.md). t is +x at a y-wall (R_tt = R_xx) and +y at an x-wall (R_tt = -R_xx).
+  S wall_R_tt(int wall, int k, const WallGas& gas) const {
+    auto part = [&](int d) { return at_depth_of(wall, k, d, [&](int i, int j) { return Rxx_gradient_part(i, j); }); };
+    const S gradient_xx = (35.0 * part(1) - 42.0 * part(2) + 15.0 * part(3)) / 8.0;
+    return p_.k.nu_R_sigma / p_.k.nu_R * gas.T * gas.sigma_nn + (wall < 2 ? -gradient_xx : gradient_xx);
+  }
   /// m_nnn (n into the gas) at wall face k.
   S wall_m_nnn(int wall, int k) const {
     const S g(forcing(wall, 2, (k + 0.5) * tangent_step(wall)));
     switch (kind(wall)) {
       case WallKind::thermal: {
         const WallGas gas = wall_gas(wall, k);
-        return kinetic::r13::thermal_wall_m_nnn(gas.T, gas.p, -gas.sigma_nn, wall_R_tt(gas), p_.wall_temperature[wall],
+        return kinetic::r13::thermal_wall_m_nnn(gas.T, gas.p, -gas.sigma_nn, wall_R_tt(wall, k, gas), p_.wall_temperature[wall],
                                                 p_.k.a2) + g;
       }
       case WallKind::inelastic: return 0.5 * wall_heat_in(wall, k) + g;  // exact: <C_n C_t^2> = 0

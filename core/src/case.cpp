@@ -446,12 +446,18 @@ Case parse_case(std::string_view text, std::string source, const std::vector<Ove
     else if (*walls == "kinetic") c.continuum.walls = ContinuumWalls::kinetic;
     else continuum.fail("walls", "accepted \"fixed\" (T = T_wall, no slip) or \"kinetic\" (jump, slip and creep)");
   }
+  // The coefficients belong to kinetic walls: with fixed walls a value would be ignored.
+  for (const char* key : {"jump_coefficient", "slip_coefficient"})
+    if (c.continuum.walls == ContinuumWalls::fixed && continuum.has(key))
+      continuum.fail(key, "only with walls = \"kinetic\" (fixed walls have no jump or slip)");
   c.continuum.jump_coefficient = continuum.number_in(
-      "jump_coefficient", kMaxwellJumpCoefficient, 0, true, 100, false,
-      fmt::format("0 < jump_coefficient <= 100 (Maxwell's, the default: {:.6g})", kMaxwellJumpCoefficient));
+      "jump_coefficient", kElasticDiskJumpCoefficient, 0, true, 100, false,
+      fmt::format("0 < jump_coefficient <= 100 (the default, measured for elastic disks: {:g}; Maxwell's: {:.17g})",
+                  kElasticDiskJumpCoefficient, kMaxwellJumpCoefficient));
   c.continuum.slip_coefficient = continuum.number_in(
-      "slip_coefficient", kMaxwellSlipCoefficient, 0, true, 100, false,
-      fmt::format("0 < slip_coefficient <= 100 (Maxwell's, the default: {:.6g})", kMaxwellSlipCoefficient));
+      "slip_coefficient", kElasticDiskSlipCoefficient, 0, true, 100, false,
+      fmt::format("0 < slip_coefficient <= 100 (the default, measured for elastic disks: {:g}; Maxwell's: {:.17g})",
+                  kElasticDiskSlipCoefficient, kMaxwellSlipCoefficient));
 
   c.parameters = {
       {"physics",
@@ -469,13 +475,13 @@ Case parse_case(std::string_view text, std::string source, const std::vector<Ove
        {{"grid", c.continuum.grid}, {"sonine", c.continuum.sonine}, {"model", c.continuum.model},
         {"walls", to_string(c.continuum.walls)}}},
   };
-  // Walls at rest and Maxwell's wall coefficients leave the parameters as they were before
-  // these keys: earlier runs' folders and checkpoints keep their identity.
+  // Walls at rest leave the parameters as they were before these keys (earlier runs' folders
+  // and checkpoints keep their identity); kinetic walls always record their coefficients.
   if (p.U_bottom != 0.0 || p.U_top != 0.0) {
     c.parameters["physics"]["U_bottom"] = p.U_bottom;
     c.parameters["physics"]["U_top"] = p.U_top;
   }
-  if (c.continuum.jump_coefficient != kMaxwellJumpCoefficient || c.continuum.slip_coefficient != kMaxwellSlipCoefficient) {
+  if (c.continuum.walls == ContinuumWalls::kinetic) {
     c.parameters["continuum"]["jump_coefficient"] = c.continuum.jump_coefficient;
     c.parameters["continuum"]["slip_coefficient"] = c.continuum.slip_coefficient;
   }

@@ -6,6 +6,7 @@
 #include <mpi.h>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include "zerog/continuum/base_state.hpp"
 #include "zerog/continuum/flow.hpp"
@@ -110,7 +111,7 @@ nlohmann::json compare_sweep(const SweepComparisonSettings& settings) {
     if (!differences.empty())
       throw InputError(fmt::format("--continuum {}: its thresholds are of another case ({}); run zerog threshold on the "
                                    "sweep's case, or compare without --continuum", settings.continuum->string(),
-                                   differences.front()));
+                                   fmt::join(differences, "; ")));
     previous = s["thresholds"];
   }
   nlohmann::json thresholds = nlohmann::json::array();

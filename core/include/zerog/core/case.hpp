@@ -70,10 +70,15 @@ enum class ContinuumWalls { fixed, kinetic };
 std::string_view to_string(ContinuumWalls walls);
 
 /// Maxwell's temperature-jump and slip coefficients of the kinetic thermal walls in the
-/// Navier-Stokes limit of elastic disks: c = 4 sqrt(2 pi) / 3 and zeta = sqrt(pi / 2)
-/// (docs/continuum.md); the continuum's defaults.
+/// Navier-Stokes limit of elastic disks: c = 4 sqrt(2 pi) / 3 and zeta = sqrt(pi / 2), what
+/// the conditions of kinetic_walls.hpp give as derived (docs/continuum.md).
 inline constexpr double kMaxwellJumpCoefficient = 3.3421710328413337;
 inline constexpr double kMaxwellSlipCoefficient = 1.2533141373155001;
+/// The jump and slip coefficients of elastic hard disks measured with the particle engine
+/// (linear Fourier and Couette flows, replicas; docs/validation.md, "The wall coefficients
+/// of elastic hard disks"): the continuum's defaults.
+inline constexpr double kElasticDiskJumpCoefficient = 3.72;
+inline constexpr double kElasticDiskSlipCoefficient = 1.38;
 
 /// The smallest continuum grid side: the wall closures reach three cells inward.
 inline constexpr int kMinContinuumCells = 4;
@@ -85,9 +90,8 @@ struct ContinuumSettings {
   ContinuumWalls walls = ContinuumWalls::fixed;
   /// Kinetic walls: the temperature-jump and slip coefficients of elastic disks the thermal
   /// walls' conditions give in the Navier-Stokes limit (T - T_w = c lambda_w dT/dn, u_t - U_w
-  /// = zeta lambda_w du_t/dn); the defaults are Maxwell's, of the conditions as derived
-  /// (fully diffuse walls), kMaxwellJumpCoefficient and kMaxwellSlipCoefficient.
-  double jump_coefficient = kMaxwellJumpCoefficient, slip_coefficient = kMaxwellSlipCoefficient;
+  /// = zeta lambda_w du_t/dn); by default the measured ones.
+  double jump_coefficient = kElasticDiskJumpCoefficient, slip_coefficient = kElasticDiskSlipCoefficient;
 };
 
 /// Quantities that follow from the physics keys; N is the integer actually simulated.
