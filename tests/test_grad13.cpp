@@ -669,6 +669,30 @@ double largest_growth(const FlowProblem& p, int cells, double T0, double sigma_x
   return largest;
 }
 
+TEST(R13, StrongWallLayerIsFoundThroughTheCoarserGrid) {
+  // alpha = 0.7 between thermal walls 15 lambda apart (the wall gas four times the centre's
+  // temperature): on 60 cells Newton from the Navier-Stokes flow stalls, with and without the
+  // continuation in the sidewall loss; the state of 30 cells, interpolated, converges. It is
+  // that state refined: the centre temperatures agree within 1e-3.
+  auto centre_temperature = [](int ny, double& residual) {
+    const Case c = parse_case(
+        "[physics]\nL_over_lambda = 15\npacking_fraction = 1e-3\nalpha = 0.7\n[walls]\nx = \"periodic\"\n"
+        "y = \"thermal\"\n[continuum]\nwalls = \"kinetic\"\nmodel = \"r13\"\n",
+        "t");
+    const auto p = FlowProblem::from_case(c);
+    const auto g = p.grid({4, ny});
+    const auto flow = solve_flow(p, c, g);
+    residual = flow.residual;
+    return 0.5 * (flow.q[g.index(kT, 0, ny / 2 - 1)] + flow.q[g.index(kT, 0, ny / 2)]);
+  };
+  double coarse_residual = 0, fine_residual = 0;
+  const double coarse = centre_temperature(30, coarse_residual), fine = centre_temperature(60, fine_residual);
+  std::printf("centre T: %.6f on 30 cells, %.6f on 60 (residuals %.1e, %.1e)\n", coarse, fine, coarse_residual,
+              fine_residual);
+  EXPECT_LT(fine_residual, 1e-8);
+  EXPECT_NEAR(fine / coarse, 1.0, 1e-3);
+}
+
 TEST(R13, WellPosedAboutAStateWithNormalStressDifferences) {
   // Were sigma / n the quantity the stress regularisation smooths (the closure the m moment
   // equation gives), the waves at 45 degrees to the stress axes would grow at

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <functional>
+#include <optional>
 #include <span>
 
 #include <fmt/format.h>
@@ -129,6 +130,23 @@ void continue_to_one(SteadySolver& solver, std::vector<double>& q, FlowSolution&
   }
 }
 
+/// The grid with each side halved where the half is even-split and still allowed for the
+/// model (check_continuum_grid); none if neither side halves.
+std::optional<FlowGrid> half_grid(const FlowProblem& p, const FlowGrid& g) {
+  auto allowed = [&](int nx, int ny) {
+    try {
+      check_continuum_grid(p.info(), p.walls, nx, ny);
+      return true;
+    } catch (const InputError&) {
+      return false;
+    }
+  };
+  const int nx = g.nx % 2 == 0 && allowed(g.nx / 2, g.ny) ? g.nx / 2 : g.nx;
+  const int ny = g.ny % 2 == 0 && allowed(nx, g.ny / 2) ? g.ny / 2 : g.ny;
+  if (nx == g.nx && ny == g.ny) return std::nullopt;
+  return p.grid({nx, ny});
+}
+
 }  // namespace
 
 FlowSolution solve_flow(const FlowProblem& p, const Case& c, const FlowGrid& g, const std::vector<double>* start) {
@@ -167,10 +185,24 @@ FlowSolution solve_flow(const FlowProblem& p, const Case& c, const FlowGrid& g, 
       start_problem.alpha_w = 1, start_problem.gravity = 0;
       q = from_navier_stokes(start_problem);
       solver.problem() = start_problem;
-      if (!solver.solve(q, solution))
-        throw RuntimeFailure(fmt::format("no steady {} state found: Newton from the Navier-Stokes flow fails even "
-                                         "without sidewall loss and gravity",
-                                         p.info().label));
+      if (!solver.solve(q, solution)) {
+        // Mesh sequencing: the state of the grid half as fine, interpolated onto this one.
+        const auto coarse = half_grid(p, g);
+        if (!coarse)
+          throw RuntimeFailure(fmt::format("no steady {} state found: Newton from the Navier-Stokes flow fails even "
+                                           "without sidewall loss and gravity",
+                                           p.info().label));
+        const auto first = solve_flow(p, c, *coarse);
+        solution.newton_iterations += first.newton_iterations, solution.linear_iterations += first.linear_iterations;
+        solution.continuation_steps += first.continuation_steps;
+        q = flow_start_from(g, flow_fields(p, c, *coarse, first.q), "the flow on the coarser grid");
+        SteadySolver fine(p, g, q);  // a new one: a failed factorisation stays with its KSP
+        if (!fine.solve(q, solution))
+          throw RuntimeFailure(fmt::format("no steady {} state found: Newton fails from the Navier-Stokes flow, even "
+                                           "without sidewall loss and gravity, and from the flow on {}x{} cells",
+                                           p.info().label, coarse->nx, coarse->ny));
+        return finish(fine, q);
+      }
       const double loss = 1 - p.alpha_w * p.alpha_w;
       continue_to_one(
           solver, q, solution, [&](FlowProblem& r, double s) { r.alpha_w = std::sqrt(1 - s * loss); },

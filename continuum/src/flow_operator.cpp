@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <string>
 
 #include "models.hpp"
 #include "zerog/continuum/petsc_environment.hpp"
@@ -46,6 +47,16 @@ void use_mumps_lu(KSP ksp) {
   check(PCSetType(pc, PCLU), "PCSetType");
   // MUMPS: 2.4x faster than PETSc's own LU at 128^2 on one core, and parallel.
   check(PCFactorSetMatSolverType(pc, MATSOLVERMUMPS), "PCFactorSetMatSolverType");
+  // MUMPS's working space is its analysis's estimate plus ICNTL(14) % (20 by default); the
+  // pivoting of the 13-moment Jacobians can need more (FACTOR_OUTMEMORY), and a KSP whose
+  // factorisation failed so fails on every later solve. 50 % unless the user set it (35 was
+  // enough for the 1D R13 layer at alpha = 0.7 that needed it).
+  const char* prefix = nullptr;
+  check(KSPGetOptionsPrefix(ksp, &prefix), "KSPGetOptionsPrefix");
+  const std::string workspace = std::string("-") + (prefix ? prefix : "") + "mat_mumps_icntl_14";
+  PetscBool set = PETSC_FALSE;
+  check(PetscOptionsHasName(nullptr, nullptr, workspace.c_str(), &set), "PetscOptionsHasName");
+  if (!set) check(PetscOptionsSetValue(nullptr, workspace.c_str(), "50"), "PetscOptionsSetValue");
 }
 
 FlowOperator::FlowOperator(const FlowProblem& p, const FlowGrid& g, Rows rows, Share share)

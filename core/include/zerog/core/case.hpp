@@ -78,7 +78,7 @@ inline constexpr double kMaxwellSlipCoefficient = 1.2533141373155001;
 /// (linear Fourier and Couette flows, replicas; docs/validation.md, "The wall coefficients
 /// of elastic hard disks"): the continuum's defaults.
 inline constexpr double kElasticDiskJumpCoefficient = 3.72;
-inline constexpr double kElasticDiskSlipCoefficient = 1.38;
+inline constexpr double kElasticDiskSlipCoefficient = 1.39;
 
 /// The smallest continuum grid side: the wall closures reach three cells inward.
 inline constexpr int kMinContinuumCells = 4;
