@@ -9,6 +9,7 @@
 #include "zerog/core/output.hpp"
 #include "zerog/core/version.hpp"
 #include "zerog/coupling/compare.hpp"
+#include "zerog/coupling/knudsen_layer.hpp"
 #ifdef ZEROG_WITH_CONTINUUM
 #include <mpi.h>
 
@@ -24,7 +25,9 @@ Action add_compare(CLI::App& app) {
       "zerog compare RUN_DIR BASE_DIR: particle fields (RUN_DIR/fields.h5) against a continuum base state or steady\n"
       "flow on the same bins (BASE_DIR/basestate_bins.h5 or flow_bins.h5): relative differences of T and n in the\n"
       "bulk and along each wall; for a flow also u_x, u_y and (P_yy - P_xx)/p by region, cells, flow centres,\n"
-      "sense of rotation and u_max side by side. Writes DIR/comparison.json, summary.json, report.md and\n"
+      "sense of rotation and u_max side by side; the continuum's T and n next to kinetic thermal walls with the\n"
+      "measured Knudsen layer of elastic disks added (Navier-Stokes, Grad13). Writes DIR/comparison.json,\n"
+      "summary.json, report.md and\n"
       "plots/basestate_vs_particles.png (flow_vs_particles.png).\n"
       "zerog compare SWEEP_DIR: every point of a finished sweep against its base state, and the particle onset\n"
       "thresholds beside the Navier-Stokes ones (computed, or read from --continuum THRESHOLD_DIR). Writes\n"
@@ -32,7 +35,7 @@ Action add_compare(CLI::App& app) {
   struct Options {
     std::string run, base, out = "out/compare", continuum;
     std::vector<std::string> set;
-    bool overwrite = false, allow_mismatch = false;
+    bool overwrite = false, allow_mismatch = false, no_knudsen_layer = false;
     int grid = 0, steps = 10, nev = 8;
   };
   auto o = std::make_shared<Options>();
@@ -44,6 +47,9 @@ Action add_compare(CLI::App& app) {
                     "Single run: compare although the run and the continuum state differ in their physics (alpha, "
                     "alpha_w, L/lambda, wall temperatures, gravity); the differences are recorded in summary.json and "
                     "report.md. Without it such a comparison is refused");
+  command->add_flag("--no-knudsen-layer", o->no_knudsen_layer,
+                    "Single flow: compare the continuum fields as solved, without the Knudsen layer of its thermal "
+                    "walls added");
   command->add_option("--continuum", o->continuum, "Sweep: a zerog threshold folder with the continuum thresholds");
   command->add_option("--continuum-grid", o->grid, "Sweep: continuum grid side (default: the case's continuum.grid)")
       ->check(CLI::Range(4, 4096));
@@ -91,7 +97,12 @@ Action add_compare(CLI::App& app) {
     if (!fs::exists(bins))
       throw InputError(fmt::format("{}: neither basestate_bins.h5 nor flow_bins.h5 (a zerog basestate or zerog flow "
                                    "folder is expected)", o->base));
-    const FieldSet particles = read_field_file(fields), continuum = read_field_file(bins);
+    const FieldSet particles = read_field_file(fields);
+    FieldSet continuum = read_field_file(bins);
+    const nlohmann::json knudsen_layer =
+        !is_flow ? nlohmann::json{{"applied", false}, {"why", "a base state has fixed walls"}}
+        : o->no_knudsen_layer ? nlohmann::json{{"applied", false}, {"why", "--no-knudsen-layer"}}
+                              : coupling::add_knudsen_layer(continuum);
     const auto comparisons = coupling::compare_fields(particles, continuum);
     const auto& physics = particles.parameters["physics"];
     const double L = particles.grid.Lx_sigma, lambda = particles.grid.lambda_sigma;
@@ -103,7 +114,8 @@ Action add_compare(CLI::App& app) {
     nlohmann::json context = {
         {"particles", o->run}, {"continuum", o->base}, {"L_over_lambda", L / lambda}, {"knudsen", lambda / L},
         {"alpha", physics.value("alpha", 0.0)}, {"alpha_w", physics.value("alpha_w", 0.0)},
-        {"model", model}, {"walls", walls}, {"model_label", continuum_label(model, walls)}};
+        {"model", model}, {"walls", walls}, {"model_label", continuum_label(model, walls)},
+        {"knudsen_layer", knudsen_layer}};
     nlohmann::json flow = nullptr, structure = nullptr;
     if (is_flow) {
       flow = coupling::to_json(coupling::compare_flow_fields(particles, continuum));

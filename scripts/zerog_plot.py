@@ -225,7 +225,7 @@ def plot_flow_overlay(folder, run, target):
                                                      (cg, cf, summaries[1].get("bins", {}), model)]):
         mesh = ax.pcolormesh(g["x_edges_lambda"], g["y_edges_lambda"], f["T"], cmap="inferno", vmin=vmin, vmax=vmax)
         speed = np.hypot(f["j_x"], f["j_y"])
-        if np.nanmax(speed) > 0:
+        if len(g["x_lambda"]) > 1 and len(g["y_lambda"]) > 1 and np.nanmax(speed) > 0:  # streamlines need 2D bins
             ax.streamplot(g["x_lambda"], g["y_lambda"], f["j_x"], f["j_y"], color="w",
                           linewidth=0.4 + 2.2 * speed / np.nanmax(speed), density=1.0, arrowsize=0.7)
         for cell in summary.get("cells", []):

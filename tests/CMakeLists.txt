@@ -14,7 +14,7 @@ endfunction()
 # core/ (no PETSc), the particle onset criterion.
 zerog_gtest(test_core unit SOURCES test_case.cpp test_coefficients.cpp test_field_file.cpp
             LIBS zerog_core zerog_hdf5 GTest::gtest_main)
-zerog_gtest(test_sweep unit SOURCES test_sweep.cpp test_onset.cpp test_compare_report.cpp LIBS zerog_coupling
+zerog_gtest(test_sweep unit SOURCES test_sweep.cpp test_onset.cpp test_compare_report.cpp test_knudsen_layer.cpp LIBS zerog_coupling
             GTest::gtest_main)
 target_compile_definitions(test_sweep PRIVATE CASES_DIR="${PROJECT_SOURCE_DIR}/cases")
 

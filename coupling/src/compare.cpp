@@ -107,6 +107,17 @@ std::string markdown_report(const std::vector<FieldComparison>& comparisons, con
                           m.value("particles", 0.0), m.value("continuum", 0.0));
     text += " the differences below include theirs.\n\n";
   }
+  if (const auto layer = context.value("knudsen_layer", nlohmann::json::object()); layer.value("applied", false)) {
+    std::vector<std::string> walls = layer.value("walls", std::vector<std::string>{});
+    text += fmt::format(
+        "Knudsen layer: the continuum's T and n in the {} bins within 3 local mean free paths of the thermal walls "
+        "({}) include the Knudsen layer of elastic hard disks measured with the particles (Sone's slip-flow theory; "
+        "at most {:.2g} % of T), so that wall bins compare like with like; `--no-knudsen-layer` compares the fields "
+        "as solved.\n\n",
+        layer.value("bins", 0), fmt::join(walls, ", "), 100 * layer.value("largest_relative_change", 0.0));
+  } else if (layer.contains("why")) {
+    text += fmt::format("Knudsen layer: not added ({}).\n\n", layer.value("why", ""));
+  }
   text +=
       "Relative difference (particle - continuum) / continuum, mean over the bins of each region, with its "
       "standard error from the particle error bars (bulk: bins more than one mean free path, or a quarter "
@@ -166,12 +177,14 @@ std::string markdown_report(const std::vector<FieldComparison>& comparisons, con
     const auto& c = side("continuum");
     text += fmt::format("| u_max (sqrt(T0/m)) | {:.4g} +- {:.2g} | {:.4g} |\n", p["u_max"].get<double>(),
                         p.value("u_max_err", 0.0), c["u_max"].get<double>());
+    // null where the bins cannot resolve the pattern (a single column or row of bins)
+    auto number = [](const nlohmann::json& v) { return v.is_number() ? v.get<double>() : std::nan(""); };
     for (const auto& pa : p["amplitudes"])
       for (const auto& ca : c["amplitudes"])
         if (pa["name"] == ca["name"])
           text += fmt::format("| amplitude {} (sqrt(T0/m); > 0: lower-left cell clockwise) | {:.4g} +- {:.2g} | {:.4g} |\n",
-                              pa["name"].get<std::string>(), pa["value"].get<double>(),
-                              pa["error"].is_number() ? pa["error"].get<double>() : std::nan(""), ca["value"].get<double>());
+                              pa["name"].get<std::string>(), number(pa["value"]), number(pa["error"]),
+                              number(ca["value"]));
     text += fmt::format("| cells (x, y in lambda; + counter-clockwise) | {}: {} | {}: {} |\n", p["n_cells"].get<int>(),
                         cell_list(p["cells"]), c["n_cells"].get<int>(), cell_list(c["cells"]));
     text += fmt::format("| flow centres | {}: {} | {}: {} |\n", p["n_flow_centers"].get<int>(),

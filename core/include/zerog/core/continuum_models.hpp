@@ -30,12 +30,15 @@ struct ContinuumModelInfo {
   /// Whether the stress and heat-flux equations carry the grid-scale damping (Grad13: its
   /// hyperbolic moments have no dissipation of their own at the grid scale).
   bool moment_damping;
+  /// Whether the model has Knudsen layers of its own at walls (R13: its regularisation);
+  /// `zerog compare` adds the measured layer to the others' fields (coupling/knudsen_layer.hpp).
+  bool own_knudsen_layer;
 };
 
 inline constexpr std::array<ContinuumModelInfo, 3> kContinuumModels{{
-    {"navier-stokes", "Navier-Stokes", "", 4, 4, false, false, true, false},
-    {"grad13", "Grad13", "Grad's 13-moment equations", 8, 4, true, true, false, true},
-    {"r13", "R13", "the regularised 13-moment equations", 8, 6, true, true, false, false},
+    {"navier-stokes", "Navier-Stokes", "", 4, 4, false, false, true, false, false},
+    {"grad13", "Grad13", "Grad's 13-moment equations", 8, 4, true, true, false, true, false},
+    {"r13", "R13", "the regularised 13-moment equations", 8, 6, true, true, false, false, true},
 }};
 
 /// The row of continuum.model = key, or nullptr.
