@@ -8,3 +8,9 @@ if(ZEROG_WITH_CONTINUUM)
   target_link_libraries(zerog PRIVATE zerog_continuum)
   target_compile_definitions(zerog PRIVATE ZEROG_WITH_CONTINUUM=1)
 endif()
+
+# cmake --install build --prefix PREFIX: PREFIX/bin/zerog and the figures' script beside it in
+# PREFIX/share/zerog, where the installed program looks first (command_plot.cpp).
+include(GNUInstallDirs)
+install(TARGETS zerog RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(FILES ${PROJECT_SOURCE_DIR}/scripts/zerog_plot.py DESTINATION ${CMAKE_INSTALL_DATADIR}/zerog)

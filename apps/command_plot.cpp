@@ -10,10 +10,27 @@
 
 namespace zerog::app {
 
+namespace {
+
+/// The figures' script: $ZEROG_SCRIPTS_DIR, else share/zerog beside an installed program
+/// (cmake --install), else the source tree's scripts/ the program was built from.
+std::filesystem::path plot_script() {
+  namespace fs = std::filesystem;
+  if (const char* from_env = std::getenv("ZEROG_SCRIPTS_DIR")) return fs::path(from_env) / "zerog_plot.py";
+  std::error_code ec;
+  const fs::path program = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    const fs::path installed = program.parent_path().parent_path() / "share" / "zerog" / "zerog_plot.py";
+    if (fs::exists(installed, ec)) return installed;
+  }
+  return fs::path(ZEROG_SCRIPTS_DIR) / "zerog_plot.py";
+}
+
+}  // namespace
+
 int run_plot_script(const std::vector<std::string>& arguments) {
   namespace fs = std::filesystem;
-  const char* from_env = std::getenv("ZEROG_SCRIPTS_DIR");
-  const fs::path script = fs::path(from_env ? from_env : ZEROG_SCRIPTS_DIR) / "zerog_plot.py";
+  const fs::path script = plot_script();
   if (!fs::exists(script)) throw RuntimeFailure(fmt::format("plot script {} is missing", script.string()));
   // Debian's numpy, h5py and matplotlib are importable from /usr/bin/python3 only.
   const std::string python = fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";

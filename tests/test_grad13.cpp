@@ -320,6 +320,18 @@ TEST(Grad13, JacobianMatchesFiniteDifferences) {
   }
 }
 
+/// The steady flow of a 1D case (periodic sides) on 4 x ny cells, and its grid.
+struct Flow1D {
+  FlowGrid grid;
+  FlowSolution flow;
+};
+Flow1D solve_1d(const std::string& case_text, int ny) {
+  const Case c = parse_case(case_text, "t");
+  const auto p = FlowProblem::from_case(c);
+  const auto g = p.grid({4, ny});
+  return {g, solve_flow(p, c, g)};
+}
+
 TEST(Grad13, ElasticFourierFlowHasTheKineticJumpAndNoNormalStress) {
   // Between walls at 1.6 and 0.6 (periodic sides, L = 20 lambda) the elastic 13-moment
   // equations hold q constant, sigma = 0 and q = -kappa0 grad T exactly: the Navier-Stokes
@@ -328,14 +340,11 @@ TEST(Grad13, ElasticFourierFlowHasTheKineticJumpAndNoNormalStress) {
   const auto exact = zerog::testing::fourier_exact(20, 1.6, 0.6);
   std::vector<double> errors;
   for (int n : {16, 32, 64}) {
-    const Case c = parse_case(
+    const auto [g, flow] = solve_1d(
         "[physics]\nL_over_lambda = 20\nalpha = 1\nT_bottom = 1.6\nT_top = 0.6\n[walls]\nx = "
         "\"periodic\"\n[continuum]\nwalls = \"kinetic\"\nmodel = \"grad13\"\n"
         "jump_coefficient = 3.3421710328413337\n",
-        "t");
-    const auto p = FlowProblem::from_case(c);
-    const auto g = p.grid({4, n});
-    const auto flow = solve_flow(p, c, g);
+        n);
     auto wall = [&](int j0, int j1) {
       const double a = std::pow(flow.q[g.index(kT, 0, j0)], 1.5), b = std::pow(flow.q[g.index(kT, 0, j1)], 1.5);
       return std::pow(1.5 * a - 0.5 * b, 2.0 / 3.0);
@@ -675,13 +684,10 @@ TEST(R13, StrongWallLayerIsFoundThroughTheCoarserGrid) {
   // continuation in the sidewall loss; the state of 30 cells, interpolated, converges. It is
   // that state refined: the centre temperatures agree within 1e-3.
   auto centre_temperature = [](int ny, double& residual) {
-    const Case c = parse_case(
+    const auto [g, flow] = solve_1d(
         "[physics]\nL_over_lambda = 15\npacking_fraction = 1e-3\nalpha = 0.7\n[walls]\nx = \"periodic\"\n"
         "y = \"thermal\"\n[continuum]\nwalls = \"kinetic\"\nmodel = \"r13\"\n",
-        "t");
-    const auto p = FlowProblem::from_case(c);
-    const auto g = p.grid({4, ny});
-    const auto flow = solve_flow(p, c, g);
+        ny);
     residual = flow.residual;
     return 0.5 * (flow.q[g.index(kT, 0, ny / 2 - 1)] + flow.q[g.index(kT, 0, ny / 2)]);
   };
