@@ -71,17 +71,27 @@ Action add_stability(CLI::App& app) {
                     {"rate_unit", "1/tau"},
                     {"steady_state", problem.hydrostatic() ? "hydrostatic base state" : "steady flow"},
                     {"start", flags->start.empty() ? nlohmann::json(nullptr) : nlohmann::json(flags->start)},
+                    {"verdict", stability_verdict(spectrum)},
                     {"base_state_residual", base_residual},
                     {"base_state_residual_bulk", bulk_residual}});
     write_json_atomically(std::filesystem::path(flags->output.out) / "summary.json", summary);
-    fmt::print("{:>3}  {:>14}  {:>14}  {:<20} {:>9}\n", "", "Re s (1/tau)", "Im s (1/tau)", "sector", "residual");
+    // Rows named as stability.h5 names the modes it holds (mode0 the leading one).
+    fmt::print("{:<7}  {:>14}  {:>14}  {:<20} {:>9}\n", "mode", "Re s (1/tau)", "Im s (1/tau)", "sector", "residual");
+    int written = 0;
     for (std::size_t k = 0; k < spectrum.modes.size(); ++k) {
       const auto& m = spectrum.modes[k];
-      const std::string note = !m.conserved.empty() ? "  changes the " + m.conserved
-                               : static_cast<int>(k) == spectrum.leading ? "  leading" : "";
-      fmt::print("{:>3}  {:>14.6e}  {:>14.6e}  {:<20} {:>9.1e}{}\n", k, m.re, m.im, m.sector, m.residual, note);
+      const bool in_file = m.conserved.empty() && m.im >= 0 && written < flags->modes;
+      const std::string name = in_file ? fmt::format("mode{}", written++) : "-";
+      const std::string note =
+          !m.conserved.empty()
+              ? "  changes the " + m.conserved + ": not a mode of the box (its residual means nothing)"
+          : static_cast<int>(k) == spectrum.leading ? "  leading"
+                                                    : "";
+      fmt::print("{:<7}  {:>14.6e}  {:>14.6e}  {:<20} {:>9.1e}{}\n", name, m.re, m.im, m.sector, m.residual, note);
     }
-    fmt::print("{} unknowns, {} eigenvalues in {:.3g} s\n", spectrum.unknowns, spectrum.modes.size(), spectrum.seconds);
+    fmt::print("{} unknowns, {} eigenvalues in {:.3g} s; modes marked - are not in stability.h5 (--modes {})\n",
+               spectrum.unknowns, spectrum.modes.size(), spectrum.seconds, flags->modes);
+    fmt::print("{}\n", stability_verdict(spectrum));
     return 0;
   };
 }

@@ -305,7 +305,16 @@ TEST(Stability, WritesSpectrumModesAndPlotsAndTakesSlepcOptions) {
   auto r = run("stability " + file + " --set continuum.grid=[24,24] --out " + out.string() + " -- -stab_eps_nev 12");
   ASSERT_EQ(r.status, 0) << r.output;
   const auto s = read_summary(out);
-  EXPECT_GE(s["eigenvalues"].size(), 12u);
+  EXPECT_EQ(s["eigenvalues"].size(), 12u);  // the nev asked for, not every pair that converged
+  // The terminal names the modes as stability.h5 does, says what the particle-number mode is
+  // and gives a verdict (this box is stable: docs/validation.md).
+  EXPECT_NE(r.output.find("mode0"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("not a mode of the box"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("verdict: stable: of the 12 eigenvalues nearest zero"), std::string::npos) << r.output;
+  EXPECT_EQ(s["verdict"].get<std::string>().rfind("verdict: stable", 0), 0u) << s["verdict"];
+  const auto mode0 = r.output.substr(r.output.find("\nmode0") + 1, r.output.find('\n', r.output.find("\nmode0") + 1) -
+                                                                      r.output.find("\nmode0") - 1);
+  EXPECT_NE(mode0.find("leading"), std::string::npos) << mode0;
   ASSERT_TRUE(s["leading"].is_object());
   for (const char* key : {"re", "im", "sector", "residual", "conserved"}) EXPECT_TRUE(s["leading"].contains(key)) << key;
   int zero_modes = 0;

@@ -105,8 +105,12 @@ Spectrum solve_stability(const FlowProblem& p, const FlowGrid& g, const std::vec
 
   Spectrum spectrum;
   spectrum.unknowns = g.size();
-  PetscInt converged = 0, iterations = 0;
+  PetscInt converged = 0, iterations = 0, asked = 0, subspace = 0, projected = 0;
   check(EPSGetConverged(eps, &converged), "EPSGetConverged");
+  // Krylov-Schur often converges more pairs than asked for; the nev nearest the target are
+  // the ones asked (SLEPc returns them nearest first).
+  check(EPSGetDimensions(eps, &asked, &subspace, &projected), "EPSGetDimensions");
+  converged = std::min(converged, asked);
   check(EPSGetIterationNumber(eps, &iterations), "EPSGetIterationNumber");
   spectrum.iterations = static_cast<int>(iterations);
   const bool periodic_box = p.walls[0] == WallKind::periodic && p.walls[1] == WallKind::periodic;
@@ -147,6 +151,18 @@ Spectrum solve_stability(const FlowProblem& p, const FlowGrid& g, const std::vec
 }  // namespace zerog::continuum
 
 namespace zerog::continuum {
+
+std::string stability_verdict(const Spectrum& s) {
+  if (s.leading < 0)
+    return "verdict: undecided: every computed eigenvalue changes a conserved quantity (ask for more with --nev)";
+  const Mode& m = s.modes[static_cast<std::size_t>(s.leading)];
+  const std::string kind = m.im != 0 ? fmt::format(", oscillating at Im s = {:.3g} 1/tau", std::abs(m.im)) : "";
+  if (m.re > 0)
+    return fmt::format("verdict: unstable: the leading mode ({}) grows at Re s = {:+.3g} 1/tau{}", m.sector, m.re, kind);
+  return fmt::format("verdict: stable: of the {} eigenvalues nearest zero, the leading mode ({}) decays at Re s = {:+.3g} "
+                     "1/tau{}",
+                     s.modes.size(), m.sector, m.re, kind);
+}
 
 nlohmann::json spectrum_json(const Spectrum& s) {
   auto list = nlohmann::json::array();

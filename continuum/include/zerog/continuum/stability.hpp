@@ -38,6 +38,10 @@ struct Spectrum {
   std::size_t unknowns = 0;
 };
 
+/// One line on the spectrum's leading mode: "stable" (it decays), "unstable" (it grows), or
+/// "undecided" (no computed mode keeps the conserved quantities), with its rate and sector.
+std::string stability_verdict(const Spectrum& s);
+
 /// Shift-and-invert Krylov-Schur (SLEPc, options prefix stab_, LU by MUMPS) for the `nev` eigenvalues nearest the target (default: a small
 /// positive growth rate, next to the zero mode). Collective on PETSC_COMM_WORLD.
 Spectrum solve_stability(const FlowProblem& p, const FlowGrid& g, const std::vector<double>& base, int nev = 8);
