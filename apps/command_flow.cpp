@@ -33,12 +33,15 @@ Action add_flow(CLI::App& app) {
   auto options = std::make_shared<CaseOptions>();
   auto output = std::make_shared<OutputOptions>(OutputOptions{"out/flow"});
   auto start = std::make_shared<std::string>();
+  auto quiet = std::make_shared<bool>(false);
   add_case_options(*command, *options);
   add_output_options(*command, *output);
   command->add_option("--start", *start,
                       "Folder of an earlier zerog flow (any grid or model): Newton starts from its flow.h5, "
                       "interpolated onto this grid; with a 13-moment model nothing else is tried (to follow one "
                       "branch of steady states, e.g. from a coarse grid to a finer one)");
+  command->add_flag("--quiet", *quiet, "No progress lines (each Newton iteration's residual, each start and "
+                                      "continuation step, on stderr)");
   return [=] {
     const Case c = options->load();
     check_case_for(c, CaseUse::steady_flow);  // before PETSc starts and the folder is prepared
@@ -47,7 +50,8 @@ Action add_flow(CLI::App& app) {
     const auto problem = continuum::FlowProblem::from_case(c);
     const auto grid = problem.grid(c.continuum.grid);
     const auto first = start->empty() ? std::vector<double>{} : continuum::flow_start_from_folder(grid, *start);
-    const auto solution = continuum::solve_flow(problem, c, grid, start->empty() ? nullptr : &first);
+    const auto solution =
+        continuum::solve_flow(problem, c, grid, start->empty() ? nullptr : &first, progress_lines("flow", rank, *quiet));
     if (rank != 0) return 0;
     const std::filesystem::path out = output->out;
     auto fields = continuum::flow_fields(problem, c, grid, solution.q);
@@ -105,6 +109,8 @@ Action add_flow(CLI::App& app) {
         continuum_label(c), d.u_max, d.cells.size(), d.flow_centres.size(), d.T_center, d.T_min, d.T_max,
         on_bins.normal_stress_difference_bulk, solution.newton_iterations, solution.continuation_steps,
         solution.seconds);
+    fmt::print("outputs: {} (flow.h5, flow_bins.h5, summary.json; zerog plot {} draws them)\n", out.string(),
+               out.string());
     return 0;
   };
 }

@@ -27,6 +27,7 @@ Action add_stability(CLI::App& app) {
     OutputOptions output{"out/stability"};
     int nev = 8, modes = 4;
     std::string start;
+    bool quiet = false;
   };
   auto flags = std::make_shared<Flags>();
   add_case_options(*command, *options);
@@ -38,15 +39,17 @@ Action add_stability(CLI::App& app) {
   command->add_option("--start", flags->start,
                       "Folder of an earlier zerog flow: the steady flow is solved from its flow.h5 (zerog flow "
                       "--start), to take the stability of one branch where several steady states exist");
+  command->add_flag("--quiet", flags->quiet, "No progress lines (the steady flow's solve, the eigenvalue solve) on stderr");
   return [=] {
     const Case c = options->load();
     continuum::PetscEnvironment petsc(solver_options());
     const int rank = prepare_output_on_rank0(flags->output);
+    const auto progress = progress_lines("stability", rank, flags->quiet);
     const auto problem = continuum::FlowProblem::from_case(c);
     const auto grid = problem.grid(c.continuum.grid);
     const auto first =
         flags->start.empty() ? std::vector<double>{} : continuum::flow_start_from_folder(grid, flags->start);
-    const auto base = continuum::steady_state(problem, c, grid, flags->start.empty() ? nullptr : &first);
+    const auto base = continuum::steady_state(problem, c, grid, flags->start.empty() ? nullptr : &first, progress);
     // How well the state solves F = 0 (round-off: the base state is an exact discrete steady
     // state, and the flow is solved to the Newton tolerance): in the bulk (cells 3 or more from
     // every wall) and everywhere, on the rows of the hydrodynamic fields n, u and T.
@@ -59,6 +62,7 @@ Action add_stability(CLI::App& app) {
           base_residual = std::max(base_residual, r);
           if (std::min({i, j, grid.nx - 1 - i, grid.ny - 1 - j}) >= 3) bulk_residual = std::max(bulk_residual, r);
         }
+    progress(fmt::format("{} eigenvalues nearest zero of {} unknowns (SLEPc)", flags->nev, grid.size()));
     const auto spectrum = continuum::solve_stability(problem, grid, base, flags->nev);
     const auto fields = continuum::spectrum_fields(spectrum, c, grid, base, flags->modes);
     if (rank != 0) return 0;
@@ -92,6 +96,8 @@ Action add_stability(CLI::App& app) {
     fmt::print("{} unknowns, {} eigenvalues in {:.3g} s; modes marked - are not in stability.h5 (--modes {})\n",
                spectrum.unknowns, spectrum.modes.size(), spectrum.seconds, flags->modes);
     fmt::print("{}\n", stability_verdict(spectrum));
+    fmt::print("outputs: {} (stability.h5, summary.json; zerog plot {} draws them)\n", flags->output.out,
+               flags->output.out);
     return 0;
   };
 }

@@ -66,4 +66,8 @@ struct MpiWorld {
 /// the run it replaces; every rank learns the outcome, so a refusal is exit 2 on all of them.
 int prepare_output_on_rank0(const OutputOptions& options);
 
+/// Progress lines of a long command on stderr, from rank 0 only: "zerog COMMAND: what
+/// (12.3 s)", the time since this call; none with --quiet.
+std::function<void(const std::string&)> progress_lines(const std::string& command, int rank, bool quiet);
+
 }  // namespace zerog::app

@@ -1,3 +1,4 @@
+#include <chrono>
 #include <cstdio>
 #include <exception>
 #include <iostream>
@@ -64,6 +65,15 @@ void MpiWorld::run_everywhere(const std::function<void()>& work) const {
   MPI_Allreduce(&failed, &first_failed, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
   if (failure) std::rethrow_exception(failure);
   if (first_failed != 0) throw RuntimeFailure(fmt::format("rank {} failed (its message is above)", first_failed - 1));
+}
+
+std::function<void(const std::string&)> progress_lines(const std::string& command, int rank, bool quiet) {
+  if (quiet || rank != 0) return [](const std::string&) {};
+  const auto begin = std::chrono::steady_clock::now();
+  return [command, begin](const std::string& what) {
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+    fmt::print(stderr, "zerog {}: {} ({:.1f} s)\n", command, what, seconds);
+  };
 }
 
 int prepare_output_on_rank0(const OutputOptions& options) {

@@ -36,6 +36,8 @@ def continuum_column(header):
 
 
 def scientific(value):
+    if abs(value) < 1e-12:  # round-off of a state without flow
+        return "0"
     mantissa, exponent = f"{value:.2e}".split("e")
     return f"{mantissa}e{int(exponent)}"
 

@@ -463,6 +463,12 @@ TEST(Flow, WritesFieldsAndSummaryPlotsAndComparesWithParticles) {
   fs::remove_all(base);
   auto r = run("flow " + file.string() + " --out " + (base / "flow").string());
   ASSERT_EQ(r.status, 0) << r.output;
+  // Progress: each Newton iteration's residual, then where the outputs are; none with --quiet.
+  EXPECT_NE(r.output.find("zerog flow: Newton 1: residual "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("outputs: " + (base / "flow").string() + " (flow.h5"), std::string::npos) << r.output;
+  const auto quiet = run("flow " + file.string() + " --quiet --out " + (base / "quiet").string());
+  ASSERT_EQ(quiet.status, 0) << quiet.output;
+  EXPECT_EQ(quiet.output.find("Newton 1"), std::string::npos) << quiet.output;
   const auto s = read_summary(base / "flow");
   for (const char* key : {"model", "walls", "u_max", "n_cells", "cells", "n_flow_centers", "flow_centers", "T_min",
                           "T_max", "T_center", "P_tilde", "normal_stress_difference_bulk", "newton_iterations",

@@ -54,4 +54,20 @@ TEST(CompareReport, OneSenseFromTheAmplitudeInTableAndConclusion) {
   EXPECT_EQ(silent.find("turns the other way"), std::string::npos) << silent;
 }
 
+TEST(CompareReport, AContinuumStateWithoutFlowHasNoSense) {
+  // At alpha_w = 1 the continuum's amplitudes are round-off: no sense of rotation, whatever
+  // their sign, while the particles' resolved amplitude still gives theirs.
+  nlohmann::json particles{{"u_max", 0.01}, {"u_max_err", 0.002}, {"amplitudes", amplitudes(0.0001, 0.0012, 0.0003)},
+                           {"n_cells", 0}, {"n_flow_centers", 0}, {"flow_centers", nlohmann::json::array()},
+                           {"cells", nlohmann::json::array()}};
+  nlohmann::json bins = particles;
+  bins.erase("u_max_err");
+  bins["u_max"] = 0.0;
+  bins["amplitudes"] = amplitudes(-3e-18, 2e-17, 0.0);
+  const auto s = flow_structure(particles, {{"bins", bins}});
+  EXPECT_EQ(s["particles"]["lower_left_sign"], -1) << s;
+  EXPECT_TRUE(s["continuum"]["lower_left_sign"].is_null()) << s;
+  EXPECT_FALSE(s["same_sense"].get<bool>());
+}
+
 }  // namespace

@@ -113,6 +113,15 @@ TEST(KnudsenLayer, NotAddedBeyondTheLinearLayer) {
   for (double T : f.fields[1].value) EXPECT_EQ(T, 1.0);
 }
 
+TEST(KnudsenLayer, NotAddedWhereTheLayersOfOppositeWallsOverlap) {
+  FieldSet f = flow_bins("kinetic", "navier-stokes", 2e-4);
+  for (double& n : f.fields[0].value) n = 0.002;  // lambda_w = 141 sigma: the box is 2.8 lambda_w wide
+  const auto done = add_knudsen_layer(f);
+  EXPECT_FALSE(done.value("applied", true)) << done;
+  EXPECT_NE(done.value("why", "").find("overlap"), std::string::npos) << done;
+  for (double T : f.fields[1].value) EXPECT_EQ(T, 1.0);
+}
+
 TEST(KnudsenLayer, NotAddedWithFixedWallsOrToAModelWithItsOwn) {
   for (auto [walls, model] : {std::pair{"fixed", "navier-stokes"}, {"kinetic", "r13"}}) {
     FieldSet f = flow_bins(walls, model, 2e-4);

@@ -23,8 +23,8 @@ void check(PetscErrorCode code, const char* what) { check_petsc(code, what); }
 /// Newton on the steady rows of F (FlowOperator::Rows::steady: the particle number fixed).
 class SteadySolver {
  public:
-  SteadySolver(const FlowProblem& p, const FlowGrid& g, const std::vector<double>& q)
-      : op_(p, g, FlowOperator::Rows::steady) {
+  SteadySolver(const FlowProblem& p, const FlowGrid& g, const std::vector<double>& q, const FlowProgress& progress)
+      : op_(p, g, FlowOperator::Rows::steady), progress_(progress) {
     op_.sparsity(q);
     J_ = op_.matrix();
     check(MatCreateVecs(J_, &x_, &f_), "MatCreateVecs");
@@ -33,6 +33,7 @@ class SteadySolver {
     check(SNESSetFunction(snes_, f_, residual_callback, this), "SNESSetFunction");
     check(SNESSetJacobian(snes_, J_, J_, jacobian_callback, this), "SNESSetJacobian");
     check(SNESSetTolerances(snes_, 1e-9, 1e-12, 1e-14, 50, 1000), "SNESSetTolerances");
+    if (progress_) check(SNESMonitorSet(snes_, monitor_callback, this, nullptr), "SNESMonitorSet");
     KSP ksp = nullptr;
     check(SNESGetKSP(snes_, &ksp), "SNESGetKSP");
     use_mumps_lu(ksp);
@@ -94,12 +95,19 @@ class SteadySolver {
     return 0;
   }
 
+  static PetscErrorCode monitor_callback(SNES, PetscInt iteration, PetscReal norm, void* context) {
+    auto& self = *static_cast<SteadySolver*>(context);
+    self.progress_(fmt::format("Newton {}: residual {:.3e}", iteration, norm));
+    return 0;
+  }
+
   static PetscErrorCode jacobian_callback(SNES, Vec x, Mat J, Mat, void* context) {
     auto& self = *static_cast<SteadySolver*>(context);
     return self.op_.assemble(J, self.op_.gather(x));
   }
 
   FlowOperator op_;
+  const FlowProgress& progress_;
   Mat J_ = nullptr;
   Vec x_ = nullptr, f_ = nullptr;
   SNES snes_ = nullptr;
@@ -108,11 +116,13 @@ class SteadySolver {
 /// Continuation in one parameter s from 0 (q solves the problem there) to 1: `set(s)`
 /// configures the solver's problem; steps grow after a success and halve after a failure.
 void continue_to_one(SteadySolver& solver, std::vector<double>& q, FlowSolution& counts,
-                     const std::function<void(FlowProblem&, double)>& set, const std::string& what) {
+                     const std::function<void(FlowProblem&, double)>& set, const std::string& what,
+                     const FlowProgress& progress) {
   std::vector<double> last = q;
   double reached = 0, step = 0.25;
   while (reached < 1.0) {
     const double next = std::min(1.0, reached + step);
+    if (progress) progress(fmt::format("continuation in {}: {:.3g} % of it", what, 100 * next));
     set(solver.problem(), next);
     if (solver.solve(q, counts)) {
       reached = next, ++counts.continuation_steps, step *= 1.5;
@@ -149,7 +159,11 @@ std::optional<FlowGrid> half_grid(const FlowProblem& p, const FlowGrid& g) {
 
 }  // namespace
 
-FlowSolution solve_flow(const FlowProblem& p, const Case& c, const FlowGrid& g, const std::vector<double>* start) {
+FlowSolution solve_flow(const FlowProblem& p, const Case& c, const FlowGrid& g, const std::vector<double>* start,
+                        const FlowProgress& progress) {
+  auto say = [&](const std::string& what) {
+    if (progress) progress(what);
+  };
   check_flow_grid(p, g);
   if (p.forcing.empty()) check_flow_energy_source(c.source, p.walls);  // a manufactured solution's forcing is a source too
   const auto begin = std::chrono::steady_clock::now();
@@ -158,7 +172,7 @@ FlowSolution solve_flow(const FlowProblem& p, const Case& c, const FlowGrid& g, 
   auto continue_in_gravity = [&](SteadySolver& solver, std::vector<double>& q) {
     if (p.gravity != 0.0)
       continue_to_one(
-          solver, q, solution, [&](FlowProblem& r, double s) { r.gravity = s * p.gravity; }, "gravity");
+          solver, q, solution, [&](FlowProblem& r, double s) { r.gravity = s * p.gravity; }, "gravity", progress);
   };
   auto finish = [&](const SteadySolver& solver, std::vector<double>& q) {
     solution.residual = solver.residual_norm(q);
@@ -173,14 +187,17 @@ FlowSolution solve_flow(const FlowProblem& p, const Case& c, const FlowGrid& g, 
     auto from_navier_stokes = [&](const FlowProblem& at) {
       FlowProblem ns = at;
       ns.model = FlowModel::navier_stokes;
-      const auto first = solve_flow(ns, c, ns.grid({g.nx, g.ny}));
+      say("the Navier-Stokes flow first (the 13-moment start)");
+      const auto first = solve_flow(ns, c, ns.grid({g.nx, g.ny}), nullptr, progress);
       solution.newton_iterations += first.newton_iterations, solution.linear_iterations += first.linear_iterations;
       solution.continuation_steps += first.continuation_steps;
       return grad13_from_navier_stokes(p, g, first.q);
     };
     std::vector<double> q = from_navier_stokes(p);
-    SteadySolver solver(p, g, q);
+    say(fmt::format("{} from the Navier-Stokes flow", p.info().label));
+    SteadySolver solver(p, g, q, progress);
     if (!solver.solve(q, solution)) {
+      say(fmt::format("{} failed; from the flow without sidewall loss and gravity", p.info().label));
       FlowProblem start_problem = p;
       start_problem.alpha_w = 1, start_problem.gravity = 0;
       q = from_navier_stokes(start_problem);
@@ -192,11 +209,14 @@ FlowSolution solve_flow(const FlowProblem& p, const Case& c, const FlowGrid& g, 
           throw RuntimeFailure(fmt::format("no steady {} state found: Newton from the Navier-Stokes flow fails even "
                                            "without sidewall loss and gravity",
                                            p.info().label));
-        const auto first = solve_flow(p, c, *coarse);
+        say(fmt::format("that failed too; {} on {}x{} cells first (mesh sequencing)", p.info().label, coarse->nx,
+                        coarse->ny));
+        const auto first = solve_flow(p, c, *coarse, nullptr, progress);
         solution.newton_iterations += first.newton_iterations, solution.linear_iterations += first.linear_iterations;
         solution.continuation_steps += first.continuation_steps;
         q = flow_start_from(g, flow_fields(p, c, *coarse, first.q), "the flow on the coarser grid");
-        SteadySolver fine(p, g, q);  // a new one: a failed factorisation stays with its KSP
+        say(fmt::format("{} on {}x{} cells from it", p.info().label, g.nx, g.ny));
+        SteadySolver fine(p, g, q, progress);  // a new one: a failed factorisation stays with its KSP
         if (!fine.solve(q, solution))
           throw RuntimeFailure(fmt::format("no steady {} state found: Newton fails from the Navier-Stokes flow, even "
                                            "without sidewall loss and gravity, and from the flow on {}x{} cells",
@@ -206,17 +226,19 @@ FlowSolution solve_flow(const FlowProblem& p, const Case& c, const FlowGrid& g, 
       const double loss = 1 - p.alpha_w * p.alpha_w;
       continue_to_one(
           solver, q, solution, [&](FlowProblem& r, double s) { r.alpha_w = std::sqrt(1 - s * loss); },
-          "the sidewall loss (1 - alpha_w^2)");
+          "the sidewall loss (1 - alpha_w^2)", progress);
       continue_in_gravity(solver, q);
     }
     return finish(solver, q);
   }
   std::vector<double> q = start ? *start : flow_base_state(p, c, g);
-  SteadySolver solver(p, g, q);
+  say(fmt::format("{} on {}x{} cells from {}", p.info().label, g.nx, g.ny, start ? "the given start" : "the base state"));
+  SteadySolver solver(p, g, q, progress);
   if (!solver.solve(q, solution)) {
     if (p.info().starts_from_navier_stokes)  // the fixed-wall path below is Navier-Stokes's
       throw RuntimeFailure(fmt::format("no steady {} state found: Newton fails from the given start", p.info().label));
     // From the state q solves: fixed walls (kinetic strength 0) and no gravity.
+    say("the direct solve failed; from fixed walls without gravity, then continued");
     q = start ? *start : flow_base_state(p, c, g);
     const bool kinetic = p.wall_model == ContinuumWalls::kinetic;
     solver.problem().kinetic_strength = kinetic ? 0.0 : p.kinetic_strength;
@@ -226,16 +248,16 @@ FlowSolution solve_flow(const FlowProblem& p, const Case& c, const FlowGrid& g, 
     if (kinetic)
       continue_to_one(
           solver, q, solution, [&](FlowProblem& r, double s) { r.kinetic_strength = s * p.kinetic_strength; },
-          "the kinetic strength of the walls");
+          "the kinetic strength of the walls", progress);
     continue_in_gravity(solver, q);
   }
   return finish(solver, q);
 }
 
 std::vector<double> steady_state(const FlowProblem& p, const Case& c, const FlowGrid& g,
-                                 const std::vector<double>* start) {
+                                 const std::vector<double>* start, const FlowProgress& progress) {
   if (!p.driven() || p.hydrostatic()) return flow_base_state(p, c, g);
-  return solve_flow(p, c, g, start).q;
+  return solve_flow(p, c, g, start, progress).q;
 }
 
 FieldSet flow_fields(const FlowProblem& p, const Case& c, const FlowGrid& g, const std::vector<double>& q) {

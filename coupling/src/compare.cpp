@@ -312,10 +312,14 @@ nlohmann::json flow_structure(const nlohmann::json& particle_summary, const nloh
     if (z > best) best = z, pattern = a["name"].get<std::string>();
   }
   j["sense_pattern"] = pattern.empty() ? nlohmann::json(nullptr) : nlohmann::json(pattern);
+  // A continuum state without flow has amplitudes of round-off (1e-17), not a sense; with
+  // flow they are 1e-4 and more.
+  constexpr double kRoundOffAmplitude = 1e-9;
   for (const char* name : {"particles", "continuum"}) {
     nlohmann::json sign = nullptr;  // +1 counter-clockwise, as the cells' signs
     for (const auto& a : j[name]["amplitudes"])
-      if (!pattern.empty() && a["name"] == pattern && a["value"].is_number() && a["value"].get<double>() != 0)
+      if (!pattern.empty() && a["name"] == pattern && a["value"].is_number() &&
+          std::abs(a["value"].get<double>()) > kRoundOffAmplitude)
         sign = a["value"].get<double>() > 0 ? -1 : 1;
     j[name]["lower_left_sign"] = sign;
   }

@@ -17,7 +17,7 @@ namespace {
 /// The layer function at distance eta (lambda_w).
 double layer_at(double eta) {
   const auto& f = kElasticDiskKnudsenLayer;
-  constexpr double kEnd = 3.0;  // the bulk fit began at 3 lambda_w: no layer beyond
+  constexpr double kEnd = kKnudsenLayerDepth;
   if (eta <= f.front().distance) return f.front().defect;
   if (eta >= kEnd) return 0.0;
   for (std::size_t k = 1; k < f.size(); ++k)
@@ -53,6 +53,7 @@ nlohmann::json add_knudsen_layer(FieldSet& continuum) {
   const FieldGrid& g = continuum.grid;
   std::vector<double> dT(g.cells(), 0.0);
   double reduced_gradient = 0;  // the largest lambda_w |dT/dn| / T at a wall bin
+  double narrowest = 1e300;     // the least box width between the walls, in lambda_w
   nlohmann::json walls = nlohmann::json::array();
   const auto& kinds = parameters.value("walls", nlohmann::json::object());
   for (int axis = 0; axis < 2; ++axis) {
@@ -73,11 +74,17 @@ nlohmann::json add_knudsen_layer(FieldSet& continuum) {
         const double gradient = -q_in / (2.0 * std::sqrt(T_w / std::numbers::pi));  // -q_n / kappa0
         const double lambda_w = 1.0 / (2.0 * std::sqrt(std::numbers::pi) * n_w);   // sigma
         reduced_gradient = std::max(reduced_gradient, lambda_w * std::abs(gradient) / T_w);
-        for (int depth = 0; depth < across && depth * h < 3.0 * lambda_w; ++depth)
+        narrowest = std::min(narrowest, across * h / lambda_w);
+        for (int depth = 0; depth < across && depth * h < kKnudsenLayerDepth * lambda_w; ++depth)
           dT[bin(t, depth)] += lambda_w * gradient * knudsen_layer_mean(depth * h / lambda_w, (depth + 1) * h / lambda_w);
       }
     }
   }
+  if (narrowest < 2 * kKnudsenLayerDepth)
+    return {{"applied", false},
+            {"why", fmt::format("the layers of opposite walls overlap: the box is {:.2g} lambda_w wide, less than "
+                                "twice their {:g} lambda_w (the layer is that of a wall beside a bulk)",
+                                narrowest, kKnudsenLayerDepth)}};
   if (reduced_gradient > kLinearKnudsenLayerLimit)
     return {{"applied", false},
             {"largest_reduced_gradient", reduced_gradient},

@@ -4,6 +4,7 @@
 // the box mean of n), by Newton (PETSc SNES, options prefix flow_) on the exact Jacobian, LU
 // by MUMPS, from the hydrostatic base state; where the direct solve fails, continuation in
 // the kinetic strength of the walls (fixed to kinetic), then in gravity.
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -21,11 +22,15 @@ struct FlowSolution {
   double seconds = 0;
 };
 
+/// Told what the solver is doing, on every rank: each Newton iteration's residual and each
+/// start and continuation step (one line each, without a newline).
+using FlowProgress = std::function<void(const std::string&)>;
+
 /// Collective on PETSC_COMM_WORLD. `start`: the initial state (default: flow_base_state;
 /// for the 13-moment models the Navier-Stokes flow, and with a start nothing else is tried).
 /// Throws RuntimeFailure, with the last parameters reached, when no steady state is found.
 FlowSolution solve_flow(const FlowProblem& p, const Case& c, const FlowGrid& g,
-                        const std::vector<double>* start = nullptr);
+                        const std::vector<double>* start = nullptr, const FlowProgress& progress = {});
 
 /// An earlier flow's fields (flow.h5 of zerog flow, any grid, box or model) as the unknowns
 /// of grid g, for a Newton start: bilinear in the box's fractional coordinates (clamped to
@@ -39,7 +44,7 @@ std::vector<double> flow_start_from_folder(const FlowGrid& g, const std::string&
 /// The steady state the stability of a case is computed about: the hydrostatic base state
 /// where it is one (fixed walls, no gravity), the steady flow otherwise (from `start` if given).
 std::vector<double> steady_state(const FlowProblem& p, const Case& c, const FlowGrid& g,
-                                 const std::vector<double>* start = nullptr);
+                                 const std::vector<double>* start = nullptr, const FlowProgress& progress = {});
 
 /// A flow's fields on its cells (zerog-fields-1: n, u_x, u_y, T, P_xx, P_xy, P_yy, q_x, q_y,
 /// j_x, j_y, vorticity, psi; sigma units) and the same averaged onto `bins` (n, j, P and

@@ -34,6 +34,9 @@ inline constexpr std::array<KnudsenLayerPoint, 12> kElasticDiskKnudsenLayer{{{0.
                                                                              {2.619, -0.109},
                                                                              {2.855, -0.076}}};
 
+/// The layer's depth in lambda_w: the bulk was fitted beyond it, and it is zero there.
+inline constexpr double kKnudsenLayerDepth = 3.0;
+
 /// The largest reduced gradient lambda_w |dT/dn| / T at a wall for which the layer is added.
 /// The function is the linear theory's, measured at 0.003 to 0.007 (15 and 30 lambda); at
 /// 0.014 (elastic, 7.5 lambda) it brings the wall bins from +0.9 and -1.3 % to within 0.2 % of
@@ -48,7 +51,8 @@ double knudsen_layer_mean(double from, double to);
 /// Adds the Knudsen layer of every thermal wall to T of continuum fields on bins (n as p / T
 /// at the bin's pressure), where the fields are a flow with kinetic walls (their parameters
 /// say); per bin column along a wall, lambda_w, T and the heat flux into the gas from the bin
-/// at the wall; none where a wall's reduced gradient exceeds kLinearKnudsenLayerLimit. Returns
+/// at the wall; none where a wall's reduced gradient exceeds kLinearKnudsenLayerLimit or the
+/// layers of opposite walls overlap (a box narrower than 2 kKnudsenLayerDepth lambda_w). Returns
 /// what it did: {"applied", "walls", "bins", "largest_relative_change", "largest_reduced_gradient"}
 /// or {"applied": false, "why"}.
 nlohmann::json add_knudsen_layer(FieldSet& continuum);
