@@ -1,8 +1,13 @@
+#include <algorithm>
 #include <iostream>
+#include <set>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include "commands.hpp"
+#include "zerog/core/errors.hpp"
+#include "zerog/coupling/sweep.hpp"
 
 namespace zerog::app {
 
@@ -12,20 +17,55 @@ std::string bytes_text(double bytes) {
   return bytes >= 1e9 ? fmt::format("{:.3g} GB", bytes / 1e9) : fmt::format("{:.3g} MB", bytes / 1e6);
 }
 
+/// A sweep file: its grid, and every point's case against the particle rules (a refusal
+/// names the point). Exit 0 when every point can run.
+int check_sweep(const CaseOptions& options, const ResourceLimits& limits) {
+  auto plan = coupling::load_sweep(options.file);
+  for (const auto& text : options.set) plan.overrides.push_back(parse_override(text));
+  std::set<double> sides, alphas, alphas_w;
+  int replicas = 0;
+  double memory = 0;
+  for (const auto& point : plan.points) {
+    Case c;
+    try {
+      c = coupling::point_case(plan, point);
+      check_case_for(c, CaseUse::particles, limits);
+    } catch (const InputError& e) {
+      throw InputError(fmt::format("{}: point {} (L/lambda {:g}, alpha {:g}, alpha_w {:g}): {}", options.file,
+                                   point.name, point.L_over_lambda, point.alpha, point.alpha_w, e.what()));
+    }
+    sides.insert(point.L_over_lambda), alphas.insert(point.alpha), alphas_w.insert(point.alpha_w);
+    replicas = std::max(replicas, point.replica + 1);
+    memory = std::max(memory, estimated_memory_bytes(c, CaseUse::particles));
+  }
+  fmt::print("{}: valid sweep file\n", options.file);
+  fmt::print("  base case        {}\n", plan.base_case.string());
+  fmt::print("  points           {} (L/lambda {:.4g}; alpha {:.4g}; alpha_w {:.4g}; {} replicas; baselines included)\n",
+             plan.points.size(), fmt::join(sides, ", "), fmt::join(alphas, ", "), fmt::join(alphas_w, ", "), replicas);
+  fmt::print("  memory           {} a point at most (simulate; physical memory {})\n", bytes_text(memory),
+             bytes_text(limits.memory_bytes));
+  return 0;
+}
+
 }  // namespace
 
 Action add_check(CLI::App& app) {
   auto* command = app.add_subcommand(
       "check",
       "Validate a case file for every command (the rules simulate, basestate, stability, threshold and flow apply)\n"
-      "and print the derived quantities and the estimates (memory, field snapshots) the rules use");
+      "and print the derived quantities and the estimates (memory, field snapshots) the rules use; or a sweep file\n"
+      "(zerog sweep): its points, each point's case against the particle rules");
   auto options = std::make_shared<CaseOptions>();
   auto json = std::make_shared<bool>(false);
   add_case_options(*command, *options);
   command->add_flag("--json", *json, "Print JSON (keys N, L_sigma, lambda_sigma, packing_fraction, knudsen, ...)");
   return [=] {
-    const Case c = options->load();
     const auto limits = ResourceLimits::of_this_machine();
+    if (coupling::is_sweep_file(options->file)) {
+      if (*json) throw InputError(fmt::format("--json: {} is a sweep file; accepted: a case file", options->file));
+      return check_sweep(*options, limits);
+    }
+    const Case c = options->load();
     const auto verdicts = check_case(c, limits);
     const auto& d = c.derived;
     if (*json) {

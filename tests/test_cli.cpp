@@ -45,6 +45,23 @@ TEST(Check, SetOverridesAnyKey) {
   EXPECT_NE(r.output.find("0.5"), std::string::npos) << r.output;
 }
 
+TEST(Check, SweepFilesAreCheckedPointByPoint) {
+  write_case("base.toml", "[physics]\nL_over_lambda = 1.875\nalpha = 0.9\nalpha_w = 0.7\n");
+  const auto sweep = write_case("sweep.toml", "case = \"base.toml\"\nalpha = [0.9]\nalpha_w = [1.0, 0.4]\n");
+  auto r = run("check " + sweep.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("valid sweep file"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("3 (L/lambda 1.877; alpha 0.9, 1; alpha_w 0.4, 1"), std::string::npos) << r.output;  // + baseline
+  // A point the particle rules refuse (10^5 lambda: 6e11 disks): named, with the key.
+  const auto bad = write_case("bad-sweep.toml", "case = \"base.toml\"\nL_over_lambda = [1.875, 1e5]\nalpha = [0.9]\n"
+                                                "alpha_w = [1.0]\n");
+  r = run("check " + bad.string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("point L100000_alpha"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("physics.L_over_lambda = 100000"), std::string::npos) << r.output;
+  EXPECT_EQ(run("check --json " + sweep.string()).status, 2);
+}
+
 struct BadCase {
   const char* name;
   std::string text;

@@ -67,6 +67,15 @@ std::optional<std::string> failure_of(const fs::path& folder) {
 
 }  // namespace
 
+bool is_sweep_file(const fs::path& file) {
+  try {
+    const auto t = toml::parse_file(file.string());
+    return t.contains("case") && !t.contains("physics");
+  } catch (const toml::parse_error&) {
+    return false;
+  }
+}
+
 SweepPlan load_sweep(const fs::path& file) {
   std::error_code ec;
   if (!fs::exists(file, ec)) throw InputError(fmt::format("{}: no such sweep file", file.string()));

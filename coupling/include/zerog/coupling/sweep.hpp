@@ -63,6 +63,10 @@ struct SweepPlan {
 
 SweepPlan load_sweep(const std::filesystem::path& file);
 
+/// Whether `file` reads as a sweep file (a top-level `case` key, no [physics] table), for
+/// the commands that take either kind (zerog check). A file that is not TOML is neither.
+bool is_sweep_file(const std::filesystem::path& file);
+
 /// The case of one point: the base case with the sweep's and the point's overrides.
 Case point_case(const SweepPlan& plan, const SweepPoint& point);
 
