@@ -13,23 +13,36 @@ Action add_sweep(CLI::App& app) {
       "sweep",
       "A grid of particle runs over (L/lambda, alpha, alpha_w) with replicas, from one base case;\n"
       "spread over MPI ranks (mpirun -n K zerog sweep ...), resumable (the same command continues a\n"
-      "killed sweep; finished points are never rerun). Writes DIR/points/*/, DIR/sweep.json and DIR/sweep.h5");
+      "killed sweep; finished points are never rerun). Writes DIR/points/*/, DIR/sweep.json, DIR/sweep.h5 and\n"
+      "copies of the sweep file and its case (DIR/sweep.toml, DIR/base_case.toml), from which it runs. The sweep\n"
+      "file's format: docs/commands.md");
   struct Options {
     std::string file, out = "out/sweep";
+    std::vector<std::string> set;
     bool quiet = false, rerun_changed = false;
   };
   auto o = std::make_shared<Options>();
-  command->add_option("sweep", o->file, "Sweep file (TOML); see coupling/include/zerog/coupling/sweep.hpp")->required();
+  command->add_option("sweep", o->file, "Sweep file (TOML); its keys: docs/commands.md")->required();
   command->add_option("--out", o->out, "Output folder")->default_val("out/sweep");
   command->add_flag("--rerun-changed", o->rerun_changed,
                     "Rerun the points whose folder holds results of another case (without it they are refused)");
   command->add_flag("--quiet", o->quiet, "No progress lines");
+  command->add_option("--set", o->set,
+                      "Override a case key for every point, after the sweep file's [set], e.g. --set "
+                      "particles.grid=[16,16] (repeatable; recorded in sweep.json)");
   return [=] {
-    const auto plan = coupling::load_sweep(o->file);
+    std::vector<Override> overrides;
+    for (const auto& text : o->set) overrides.push_back(parse_override(text));
+    auto plan = coupling::with_command_line(coupling::load_sweep(o->file), overrides);
     for (const auto& p : plan.points)  // every point's case is one the particles can run
       check_case_for(coupling::point_case(plan, p), CaseUse::particles);
     const MpiWorld world;
     prepare_output_on_rank0({o->out, false});
+    // The folder keeps its own copies of the sweep file and case, and runs from them.
+    world.run_everywhere([&] {
+      if (world.rank == 0) coupling::keep_sweep_files(plan, o->out);
+    });
+    plan = coupling::with_command_line(coupling::load_sweep(std::filesystem::path(o->out) / "sweep.toml"), overrides);
     world.run_everywhere([&] {
       if (world.rank == 0) coupling::reconcile_sweep_points(plan, o->out, o->rerun_changed);
     });

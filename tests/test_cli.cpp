@@ -443,8 +443,11 @@ TEST(Compare, EquilibriumParticlesAgreeWithTheUniformBaseState) {
 }
 
 /// sweep.json without the wall-clock figures, which differ between runs.
+/// A sweep's aggregate without what differs between two runs of it: the points' wall time
+/// and the paths of the folder's own copies of the sweep file and case.
 nlohmann::json without_timing(nlohmann::json sweep) {
   for (auto& p : sweep["points"]) p.erase("wall_seconds");
+  sweep.erase("sweep_file"), sweep.erase("base_case");
   return sweep;
 }
 
@@ -470,6 +473,32 @@ TEST(Sweep, ResumesWithoutRerunningFinishedPoints) {
   bool map = false;
   for (const auto& f : fs::directory_iterator(out / "plots")) map = map || f.path().filename().string().rfind("map_L", 0) == 0;
   EXPECT_TRUE(map);
+}
+
+TEST(Sweep, KeepsItsFilesAndCommandLineAndWorksWhenTheOriginalsMove) {
+  const fs::path dir = fs::temp_directory_path() / "zerog_cli_sweep_kept";
+  fs::remove_all(dir);
+  fs::create_directories(dir / "inputs");
+  fs::copy_file(std::string(CASES_DIR) + "/quick-sweep.toml", dir / "inputs" / "sweep.toml");
+  fs::copy_file(std::string(CASES_DIR) + "/small-alpha0.9-alphaw0.7.toml", dir / "inputs" / "small-alpha0.9-alphaw0.7.toml");
+  const fs::path out = dir / "out";
+  const std::string set = " --set particles.sample=2000 --quiet --out " + out.string();
+  auto r = run("sweep " + (dir / "inputs" / "sweep.toml").string() + set);
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(fs::exists(out / "sweep.toml") && fs::exists(out / "base_case.toml"));
+  const auto aggregate = read_json_file(out / "sweep.json");
+  EXPECT_EQ(aggregate["set"], nlohmann::json::array({"particles.sample=2000"}));
+  EXPECT_EQ(fs::path(aggregate["sweep_file"].get<std::string>()), fs::absolute(out / "sweep.toml"));
+  const fs::path kept = out / "points" / aggregate["points"][0]["name"].get<std::string>() / "summary.json";
+  EXPECT_EQ(read_json_file(kept)["parameters"]["particles"]["sample"]["value"], 2000);
+  const auto kept_time = fs::last_write_time(kept);
+  // The originals gone: the folder's own copies resume it (nothing rerun) and compare it.
+  fs::remove_all(dir / "inputs");
+  r = run("sweep " + (out / "sweep.toml").string() + set);
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(fs::last_write_time(kept), kept_time);
+  r = run("compare " + out.string() + " --continuum-grid 8 --steps 2 --nev 4 --out " + (dir / "compare").string());
+  EXPECT_EQ(r.status, 0) << r.output;
 }
 
 TEST(Flow, WritesFieldsAndSummaryPlotsAndComparesWithParticles) {

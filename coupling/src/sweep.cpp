@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <fstream>
 #include <map>
 #include <set>
 #include <sstream>
@@ -66,6 +67,25 @@ std::optional<std::string> failure_of(const fs::path& folder) {
 }
 
 }  // namespace
+
+SweepPlan with_command_line(SweepPlan plan, const std::vector<Override>& overrides) {
+  plan.command_line.insert(plan.command_line.end(), overrides.begin(), overrides.end());
+  plan.overrides.insert(plan.overrides.end(), overrides.begin(), overrides.end());
+  if (!overrides.empty()) load_case(plan.base_case, plan.overrides);  // a bad --set fails here, not at a point
+  return plan;
+}
+
+void keep_sweep_files(const SweepPlan& plan, const fs::path& out) {
+  auto table = toml::parse_file(plan.file.string());
+  table.insert_or_assign("case", "base_case.toml");
+  std::ifstream base(plan.base_case, std::ios::binary);
+  std::ostringstream base_text, sweep_text;
+  base_text << base.rdbuf();
+  sweep_text << "# The sweep file this folder was made from, its case the copy beside it (zerog sweep).\n" << table
+             << "\n";
+  write_text_atomically(out / "base_case.toml", base_text.str());
+  write_text_atomically(out / "sweep.toml", sweep_text.str());
+}
 
 bool is_sweep_file(const fs::path& file) {
   try {
@@ -364,8 +384,10 @@ nlohmann::json aggregate_sweep(const SweepPlan& plan, const fs::path& out) {
       amplitude_fits.push_back(entry);
     }
   }
+  nlohmann::json set = nlohmann::json::array();
+  for (const auto& o : plan.command_line) set.push_back(o.key + "=" + o.value);
   return {{"command", "sweep"}, {"zerog_version", version()}, {"sweep_file", plan.file.string()},
-          {"base_case", plan.base_case.string()},
+          {"base_case", plan.base_case.string()}, {"set", set},
           {"criterion", "convective: at least one convective cell (stream-function extremum above the threshold a "
                         "noise-only field exceeds with probability 1 %), the alpha = alpha_w = 1 baseline never; "
                         "alpha_w_th between the top of the run of convective alpha_w that starts at the lowest one "

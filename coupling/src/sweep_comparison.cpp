@@ -54,7 +54,9 @@ nlohmann::json compare_sweep(const SweepComparisonSettings& settings) {
   if (!sweep.contains("sweep_file"))
     throw InputError(fmt::format("{}: sweep.json names no sweep file (aggregated by an older zerog): run the same "
                                  "zerog sweep command again to re-aggregate it", sweep_json.string()));
-  auto plan = load_sweep(sweep["sweep_file"].get<std::string>());
+  std::vector<Override> command_line;
+  for (const auto& text : sweep.value("set", nlohmann::json::array())) command_line.push_back(parse_override(text.get<std::string>()));
+  auto plan = with_command_line(load_sweep(sweep["sweep_file"].get<std::string>()), command_line);
   plan.overrides.insert(plan.overrides.end(), settings.overrides.begin(), settings.overrides.end());
   auto with_grid = [&](Case c) {
     if (settings.grid) c.continuum.grid = *settings.grid, c.parameters["continuum"]["grid"] = *settings.grid;

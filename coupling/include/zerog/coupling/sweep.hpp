@@ -59,9 +59,20 @@ struct SweepPlan {
   std::vector<SweepPoint> points;
   std::uint64_t base_seed = 1;
   double fit_min = 0.7;  ///< the amplitude fits use the points with alpha_w >= fit_min
+  /// zerog sweep --set KEY=VALUE: after the sweep file's [set], for every point; recorded in
+  /// sweep.json ("set"), so that zerog compare SWEEP_DIR builds the same cases.
+  std::vector<Override> command_line;
 };
 
 SweepPlan load_sweep(const std::filesystem::path& file);
+
+/// The plan with the --set overrides of the command line added (SweepPlan::command_line).
+SweepPlan with_command_line(SweepPlan plan, const std::vector<Override>& overrides);
+
+/// Copies the sweep file and its base case into `out` (sweep.toml, whose case names the copy
+/// base_case.toml), for zerog sweep to run from (load_sweep(out / "sweep.toml")): a sweep
+/// folder keeps working when the files it was made from move or change.
+void keep_sweep_files(const SweepPlan& plan, const std::filesystem::path& out);
 
 /// Whether `file` reads as a sweep file (a top-level `case` key, no [physics] table), for
 /// the commands that take either kind (zerog check). A file that is not TOML is neither.
