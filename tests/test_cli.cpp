@@ -790,9 +790,13 @@ TEST(Onset, AmplitudeCurveEndToEndResumesAndPlots) {
     file.put('\x5a');
   }
   fs::remove(out / "alphaw0.7" / "summary.json");
-  r = run(command);
+  std::string loud = command;  // with progress lines: the point, then how many are left and when
+  loud.erase(loud.find(" --quiet"), 8);
+  r = run(loud);
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("that replica starts again"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("alpha_w = 0.7 done, 1 of 1 points to run"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("| ETA 0 s"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(out / "alphaw0.7" / "failed.json"));
   EXPECT_EQ(read_json_file(out / "onset.json")["fits"], first["fits"]);
   ASSERT_EQ(run("plot " + out.string()).status, 0);

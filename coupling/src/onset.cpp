@@ -1,6 +1,7 @@
 #include "zerog/coupling/onset.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <functional>
@@ -275,6 +276,22 @@ void reconcile_onset_points(const OnsetPlan& plan, const fs::path& out, bool rer
 }
 
 void run_onset_points(const OnsetPlan& plan, const fs::path& out, bool overwrite, int rank, int ranks, bool progress) {
+  const auto start = std::chrono::steady_clock::now();
+  int ran = 0;  // points run by this call (those finished before are not in the rate)
+  std::size_t to_run = 0;
+  for (std::size_t k = 0; k < plan.alpha_w.size(); ++k) {
+    const fs::path folder = onset_point_folder(out, plan.alpha_w[k]);
+    std::error_code ec;
+    to_run += overwrite || !(fs::exists(folder / "summary.json", ec) || fs::exists(folder / kFailedFile, ec));
+  }
+  // After each point: how many are done, the time so far and the time left at this rate.
+  auto report = [&](double alpha_w) {
+    if (!progress) return;
+    ++ran;
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    fmt::print(stderr, "zerog onset: rank {}: alpha_w = {:g} done, {} of {} points to run | {:.0f} s | ETA {:.0f} s\n",
+               rank, alpha_w, ran, to_run, elapsed, elapsed / ran * static_cast<double>(to_run - ran));
+  };
   for (std::size_t k = 0; k < plan.alpha_w.size(); ++k) {
     const fs::path folder = onset_point_folder(out, plan.alpha_w[k]);
     std::error_code ec;
@@ -312,6 +329,7 @@ void run_onset_points(const OnsetPlan& plan, const fs::path& out, bool overwrite
       write_json_atomically(folder / kFailedFile, {{"failure", e.what()}, {"parameters", c.parameters}});
       if (progress) fmt::print(stderr, "zerog onset: rank {}: alpha_w = {:g} failed: {}\n", rank, plan.alpha_w[k], e.what());
     }
+    report(plan.alpha_w[k]);
   }
 }
 
