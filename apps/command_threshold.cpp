@@ -32,6 +32,7 @@ Action add_threshold(CLI::App& app) {
     std::vector<double> alpha, box, sizes{1, 2, 4, 8, 16, 32, 64};
     int steps = 10, nev = 8;
     double tolerance = 1e-3;
+    bool quiet = false;
   };
   auto flags = std::make_shared<Flags>();
   add_case_options(*command, *options);
@@ -40,6 +41,7 @@ Action add_threshold(CLI::App& app) {
       ->delimiter(',')->check(CLI::Range(0.0, 1.0));
   auto* box = command->add_option("--box", flags->box, "Box sizes L/lambda (default: the case's)")
                   ->delimiter(',')->check(CLI::PositiveNumber);
+  command->add_flag("--quiet", flags->quiet, "No progress lines (each scanned value's leading growth rate) on stderr");
   command->add_option("--steps", flags->steps, "Scan steps of alpha_w over [0, 1]")->default_val(10)->check(CLI::Range(1, 1000));
   command->add_option("--tolerance", flags->tolerance, "Bracket width at which the bisection stops")
       ->default_val(1e-3)->check(CLI::Range(1e-8, 1.0));
@@ -95,15 +97,17 @@ Action add_threshold(CLI::App& app) {
           entry = partial["entries"][key];
         } else {
           const auto entry_start = std::chrono::steady_clock::now();
+          const auto lines = progress_lines("threshold", rank, flags->quiet);
+          const auto progress = [&](const std::string& what) { lines(key + ": " + what); };
           continuum::Onset onset;
           if (flags->critical_size) {
             onset = continuum::find_onset(
                 [&](double size) { return with({{"physics.L_over_lambda", size}, {"physics.alpha", a}}); },
-                "L_over_lambda", flags->sizes, flags->tolerance * flags->sizes.back(), flags->nev);
+                "L_over_lambda", flags->sizes, flags->tolerance * flags->sizes.back(), flags->nev, progress);
           } else {
             onset = continuum::find_onset(
                 [&](double aw) { return with({{"physics.L_over_lambda", L}, {"physics.alpha", a}, {"physics.alpha_w", aw}}); },
-                "alpha_w", continuum::alpha_w_scan(flags->steps), flags->tolerance, flags->nev);
+                "alpha_w", continuum::alpha_w_scan(flags->steps), flags->tolerance, flags->nev, progress);
           }
           entry = continuum::onset_json(onset);
           entry["L_over_lambda"] = flags->critical_size ? entry["value"] : nlohmann::json(L);

@@ -365,7 +365,10 @@ TEST(Threshold, KilledSearchResumesWithoutRedoingFinishedEntries) {
   fs::remove_all(whole);
   fs::remove_all(killed);
   const std::string options = " --alpha 0.8,0.9,1 --steps 4 --set continuum.grid=[24,24]";
-  ASSERT_EQ(run("threshold " + file + options + " --out " + whole.string()).status, 0);
+  const auto first = run("threshold " + file + options + " --out " + whole.string());
+  ASSERT_EQ(first.status, 0) << first.output;
+  // Progress: each scanned value's leading growth rate, named by its entry.
+  EXPECT_NE(first.output.find("alpha=0.9: alpha_w = 1: leading Re s = "), std::string::npos) << first.output;
 
   const std::string exe = ZEROG_EXE, out = killed.string();
   std::vector<std::string> args{exe, "threshold", file, "--alpha", "0.8,0.9,1", "--steps", "4", "--set",

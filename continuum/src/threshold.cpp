@@ -29,12 +29,16 @@ GrowthSample leading_growth(const Case& c, int nev) {
 }
 
 Onset find_onset(const std::function<Case(double)>& make_case, const std::string& parameter,
-                 const std::vector<double>& values, double tolerance, int nev) {
+                 const std::vector<double>& values, double tolerance, int nev,
+                 const std::function<void(const std::string&)>& progress) {
   Onset onset;
   onset.parameter = parameter;
   auto evaluate = [&](double v) {
     auto s = leading_growth(make_case(v), nev);
     s.value = v;
+    if (progress)
+      progress(s.solved ? fmt::format("{} = {:.6g}: leading Re s = {:+.3e} 1/tau ({})", parameter, v, s.re, s.sector)
+                        : fmt::format("{} = {:.6g}: no growth rate ({})", parameter, v, s.failure));
     onset.scan.push_back(s);
     if (s.solved && (!onset.least_stable.solved || s.re > onset.least_stable.re)) onset.least_stable = s;
     return s;

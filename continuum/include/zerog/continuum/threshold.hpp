@@ -39,8 +39,10 @@ GrowthSample leading_growth(const Case& c, int nev);
 /// Scans all `values` in order (the first one expected stable) with `make_case(value)`, then
 /// bisects the first stable-to-unstable change to |high - low| < tolerance. A point without
 /// a base state ends the scan (reported in `status`).
+/// `progress`, if given, is told each value's leading growth rate as it is found.
 Onset find_onset(const std::function<Case(double)>& make_case, const std::string& parameter,
-                 const std::vector<double>& values, double tolerance, int nev);
+                 const std::vector<double>& values, double tolerance, int nev,
+                 const std::function<void(const std::string&)>& progress = {});
 
 nlohmann::json onset_json(const Onset& onset);
 
