@@ -60,10 +60,10 @@ zerog_gtest(test_validation validation SOURCES test_validation.cpp LIBS zerog_pa
 # Two MPI ranks against one: a sweep (particles), the base state, the spectrum and the steady flow (continuum).
 add_test(NAME sweep_mpi COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi_sweep.sh $<TARGET_FILE:zerog>
          ${PROJECT_SOURCE_DIR}/cases/quick-sweep.toml ${CMAKE_CURRENT_BINARY_DIR}/mpi_sweep_work)
-set_tests_properties(sweep_mpi PROPERTIES LABELS integration RESOURCE_LOCK mpi)
+set_tests_properties(sweep_mpi PROPERTIES LABELS integration RESOURCE_LOCK mpi PROCESSORS 2)
 add_test(NAME replicas_mpi COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi_replicas.sh $<TARGET_FILE:zerog>
          ${PROJECT_SOURCE_DIR}/cases/small-alpha0.9-alphaw0.7.toml ${CMAKE_CURRENT_BINARY_DIR}/mpi_replicas_work)
-set_tests_properties(replicas_mpi PROPERTIES LABELS integration RESOURCE_LOCK mpi)
+set_tests_properties(replicas_mpi PROPERTIES LABELS integration RESOURCE_LOCK mpi PROCESSORS 2)
 
 if(ZEROG_WITH_CONTINUUM)
   # The continuum base state and its stability (PETSc, SLEPc, SUNDIALS); one executable, as each starts MPI.
@@ -71,13 +71,13 @@ if(ZEROG_WITH_CONTINUUM)
               LIBS zerog_continuum Eigen3::Eigen GTest::gtest PROPERTIES RESOURCE_LOCK mpi)
   add_test(NAME base_state_mpi COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi_basestate.sh $<TARGET_FILE:zerog>
            ${PROJECT_SOURCE_DIR}/cases/large-alpha0.9-alphaw0.6.toml ${CMAKE_CURRENT_BINARY_DIR}/mpi_work)
-  set_tests_properties(base_state_mpi PROPERTIES LABELS integration RESOURCE_LOCK mpi)
+  set_tests_properties(base_state_mpi PROPERTIES LABELS integration RESOURCE_LOCK mpi PROCESSORS 2)
   add_test(NAME stability_mpi COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi_stability.sh $<TARGET_FILE:zerog>
            ${PROJECT_SOURCE_DIR}/cases/large-alpha0.9-alphaw0.6.toml ${CMAKE_CURRENT_BINARY_DIR}/mpi_stability_work)
-  set_tests_properties(stability_mpi PROPERTIES LABELS integration RESOURCE_LOCK mpi)
+  set_tests_properties(stability_mpi PROPERTIES LABELS integration RESOURCE_LOCK mpi PROCESSORS 2)
   add_test(NAME flow_mpi COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi_flow.sh $<TARGET_FILE:zerog>
            ${PROJECT_SOURCE_DIR}/cases/large-alpha0.9-alphaw0.6.toml ${CMAKE_CURRENT_BINARY_DIR}/mpi_flow_work)
-  set_tests_properties(flow_mpi PROPERTIES LABELS integration RESOURCE_LOCK mpi)
+  set_tests_properties(flow_mpi PROPERTIES LABELS integration RESOURCE_LOCK mpi PROCESSORS 2)
   # The wall-coefficient extraction on a continuum flow of known jump coefficient.
   add_test(NAME wall_layers_flow COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/wall_layers_flow.sh $<TARGET_FILE:zerog>
            ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/wall_layers_flow_work)
