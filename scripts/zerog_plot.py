@@ -83,9 +83,23 @@ def load_fields(path):
         grid = {k: np.array(f["grid"][k]) for k in f["grid"]}
         fields = {k: np.array(f["fields"][k]) for k in f["fields"]}
         units = {k: f["fields"][k].attrs.get("unit", b"") for k in f["fields"]}
-        units = {k: u.decode() if isinstance(u, bytes) else str(u) for k, u in units.items()}
+        units = {k: tex_unit(u.decode() if isinstance(u, bytes) else str(u)) for k, u in units.items()}
         params = json.loads(f.attrs["parameters"])
     return grid, fields, units, params
+
+
+def tex_unit(unit):
+    """A field file's unit (T0 sigma^-2, sqrt(T0/m), 1/tau, ...) as mathtext for a label."""
+    import re
+
+    if not unit:
+        return unit
+    tex = re.sub(r"sqrt\(([^)]*)\)", r"\\sqrt{\1}", unit)
+    tex = re.sub(r"\^\(([^)]*)\)", r"^{\1}", tex)
+    tex = re.sub(r"\^(-?[0-9.]+)", r"^{\1}", tex)
+    tex = re.sub(r"\bT0\b", "T_0", tex)
+    tex = re.sub(r"\b(sigma|tau|lambda)\b", r"\\\1", tex).replace("n_bar", r"\bar{n}").replace(" ", r"\,")
+    return f"${tex}$"
 
 
 def model_label(summary):
@@ -151,6 +165,16 @@ def plot_fields(folder, source="fields.h5", prefix=""):
                     markeredgecolor="k", markersize=7)
         for centre in summary.get("flow_centers", []):
             ax.plot(centre["x"], centre["y"], marker="X", color="red", markeredgecolor="k", markersize=10)
+        from matplotlib.lines import Line2D
+
+        keys = [(any(c["sign"] > 0 for c in summary.get("cells", [])), "o", "w", "cell, counter-clockwise"),
+                (any(c["sign"] < 0 for c in summary.get("cells", [])), "s", "w", "cell, clockwise"),
+                (bool(summary.get("flow_centers")), "X", "red", "flow centre")]
+        handles = [Line2D([], [], linestyle="none", marker=m, color=c, markeredgecolor="k", label=label)
+                   for shown, m, c, label in keys if shown]
+        if handles:
+            ax.legend(handles=handles, fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.1), ncol=3,
+                      framealpha=0.9)
 
     if prefix:  # a continuum base state: no flow
         field_map("T", "temperature T", prefix + "T.png", "inferno")
@@ -240,15 +264,26 @@ def plot_flow_overlay(folder, run, target):
     save(fig, target, "flow_vs_particles.png")
 
 
+def missing_grey(name):
+    """A colour map that draws missing values (NaN, masked) grey, not as its middle colour."""
+    import matplotlib
+
+    cmap = matplotlib.colormaps[name].copy()
+    cmap.set_bad("lightgrey")
+    return cmap
+
+
 def axis_edges(values):
     """Cell edges around sorted centre values (for pcolormesh)."""
     import numpy as np
 
     v = np.asarray(values, dtype=float)
     if len(v) == 1:
-        return np.array([v[0] - 0.05, v[0] + 0.05])
-    mid = 0.5 * (v[1:] + v[:-1])
-    return np.concatenate([[v[0] - (mid[0] - v[0])], mid, [v[-1] + (v[-1] - mid[-1])]])
+        edges = np.array([v[0] - 0.05, v[0] + 0.05])
+    else:
+        mid = 0.5 * (v[1:] + v[:-1])
+        edges = np.concatenate([[v[0] - (mid[0] - v[0])], mid, [v[-1] + (v[-1] - mid[-1])]])
+    return np.clip(edges, 0.0, 1.0)  # restitutions: the axes end at 0 and 1
 
 
 def plot_sweep(folder, sweep, continuum=None):
@@ -268,8 +303,9 @@ def plot_sweep(folder, sweep, continuum=None):
             grid[j, i] = value
         fig, ax = plt.subplots(figsize=(6.4, 5.2))
         vmax = np.nanmax(np.abs(grid)) or 1.0
-        mesh = ax.pcolormesh(axis_edges(alphas), axis_edges(alpha_ws), grid, cmap="RdBu_r", vmin=-vmax, vmax=vmax)
-        fig.colorbar(mesh, ax=ax, label=r"$\langle|\omega|\rangle - \langle|\omega_0|\rangle$ [1/tau]")
+        mesh = ax.pcolormesh(axis_edges(alphas), axis_edges(alpha_ws), np.ma.masked_invalid(grid), cmap=missing_grey("RdBu_r"),
+                             vmin=-vmax, vmax=vmax)
+        fig.colorbar(mesh, ax=ax, label=r"$\langle|\omega|\rangle - \langle|\omega_0|\rangle$ [1/$\tau$] (grey: no result)")
         conv = [p for p in points if p["convective"]]
         ax.plot([p["alpha"] for p in conv], [p["alpha_w"] for p in conv], "o", color="k", ms=5,
                 label="convective (cells found)")
@@ -366,8 +402,9 @@ def plot_amplitude_maps(folder, sweep):
                     grid[alpha_ws.index(aw), i] = v
             fig, ax = plt.subplots(figsize=(6.4, 5.2))
             vmax = np.nanmax(np.abs(grid)) if np.isfinite(grid).any() else 1.0
-            mesh = ax.pcolormesh(axis_edges(alphas), axis_edges(alpha_ws), grid, cmap="RdBu_r", vmin=-vmax, vmax=vmax)
-            fig.colorbar(mesh, ax=ax, label=f"A {name} [sqrt(T0/m)]")
+            mesh = ax.pcolormesh(axis_edges(alphas), axis_edges(alpha_ws), np.ma.masked_invalid(grid),
+                                 cmap=missing_grey("RdBu_r"), vmin=-vmax, vmax=vmax)
+            fig.colorbar(mesh, ax=ax, label=f"A {name} [{tex_unit('sqrt(T0/m)')}] (grey: no result)")
             th = [(f["alpha"], f["power_threshold"]) for f in entries
                   if f["verdict"] == "threshold" and "power_threshold" in f]
             if th:
@@ -450,13 +487,19 @@ def plot_stability(folder):
         mode = params[f"mode{k}"]
         name = f"mode {k}: s = {mode['re']:.4g} {mode['im']:+.4g} i / $\\tau$ ({mode['sector']})"
         left, right = axes[k]
-        mesh = left.pcolormesh(x, y, fields[f"mode{k}_T_re"], cmap="RdBu_r", shading="auto")
+        def centred(values):  # a diverging map's zero in its middle
+            v = np.nanmax(np.abs(values)) or 1.0
+            return {"vmin": -v, "vmax": v}
+
+        mesh = left.pcolormesh(x, y, fields[f"mode{k}_T_re"], cmap="RdBu_r", shading="auto",
+                               **centred(fields[f"mode{k}_T_re"]))
         fig.colorbar(mesh, ax=left, label="T' (real part)")
         ux, uy = fields[f"mode{k}_ux_re"], fields[f"mode{k}_uy_re"]
         if np.nanmax(np.hypot(ux, uy)) > 0:
             left.streamplot(x, y, ux, uy, color="k", density=0.9, linewidth=0.6)
         left.set_title(name, fontsize=8)
-        mesh = right.pcolormesh(x, y, fields[f"mode{k}_n_re"], cmap="PuOr_r", shading="auto")
+        mesh = right.pcolormesh(x, y, fields[f"mode{k}_n_re"], cmap="PuOr_r", shading="auto",
+                                **centred(fields[f"mode{k}_n_re"]))
         fig.colorbar(mesh, ax=right, label="n' / n_bar (real part)")
         for a in (left, right):
             a.set_aspect("equal")

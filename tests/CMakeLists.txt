@@ -100,6 +100,8 @@ set_tests_properties(wall_layers_self_test PROPERTIES LABELS unit)
 add_test(NAME help_in_docs COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/help_in_docs.py $<TARGET_FILE:zerog>
          ${PROJECT_SOURCE_DIR}/docs/commands.md)
 set_tests_properties(help_in_docs PROPERTIES LABELS unit)
+add_test(NAME plot_helpers COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/plot_helpers.py ${PROJECT_SOURCE_DIR})
+set_tests_properties(plot_helpers PROPERTIES LABELS unit)
 
 add_test(NAME install_prefix COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_prefix.sh ${CMAKE_BINARY_DIR}
          ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/install_prefix_work)
