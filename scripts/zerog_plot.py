@@ -240,7 +240,7 @@ def plot_flow_overlay(folder, run, target):
     cg, cf, cu, cparams = load_fields(os.path.join(folder, "flow_bins.h5"))
     pg, pf, pu, pparams = load_fields(os.path.join(run, "fields.h5"))
     summaries = [json.load(open(os.path.join(d, "summary.json"))) for d in (run, folder)]
-    fig, axes = plt.subplots(3, 2, figsize=(11, 13))
+    fig, axes = plt.subplots(3, 2, figsize=(11, 13), layout="constrained")  # no label over a title
     model = model_label(summaries[1])
     profile_panels(axes, (cg, cf, cu), (pg, pf), f"steady flow: {model}")
     vmin = min(np.nanmin(pf["T"]), np.nanmin(cf["T"]))
@@ -255,10 +255,10 @@ def plot_flow_overlay(folder, run, target):
         for cell in summary.get("cells", []):
             ax.plot(cell["x"], cell["y"], marker="o" if cell["sign"] > 0 else "s", color="w", markeredgecolor="k")
         ax.set_aspect("equal")
-        ax.set_title(f"{label}: u_max = {summary.get('u_max', 0):.3g}, {summary.get('n_cells', 0)} cells "
-                     "(circles counter-clockwise)", fontsize=9)
+        ax.set_title(f"{label}: $u_{{max}}$ = {summary.get('u_max', 0):.3g}, {summary.get('n_cells', 0)} cells\n"
+                     "(circles counter-clockwise, squares clockwise)", fontsize=9)
         ax.set_xlabel(r"$x/\lambda$")
-        fig.colorbar(mesh, ax=ax, label="T [T0]")
+        fig.colorbar(mesh, ax=ax, label=f"T [{tex_unit('T0')}]")
     fig.suptitle(f"continuum ({model}): " + title_of(cparams, None) + "\nparticles: " + title_of(pparams, None),
                  fontsize=9)
     save(fig, target, "flow_vs_particles.png")
@@ -356,7 +356,7 @@ def plot_onset(folder, onset):
     """Left: A(alpha_w) over the whole range; right: the fit range with both fitted forms."""
     import numpy as np
 
-    fig, (whole, near) = plt.subplots(1, 2, figsize=(11.5, 4.8))
+    fig, (whole, near) = plt.subplots(1, 2, figsize=(11.5, 4.8), layout="constrained")  # labels apart
     colors = ["tab:blue", "tab:red", "tab:green", "tab:purple"]
     for k, fit in enumerate(onset["fits"]):
         name, color = fit["pattern"], colors[k % len(colors)]
