@@ -20,23 +20,18 @@ std::string bytes_text(double bytes) {
 /// A sweep file: its grid, and every point's case against the particle rules (a refusal
 /// names the point). Exit 0 when every point can run.
 int check_sweep(const CaseOptions& options, const ResourceLimits& limits) {
-  auto plan = coupling::load_sweep(options.file);
-  for (const auto& text : options.set) plan.overrides.push_back(parse_override(text));
+  std::vector<Override> overrides;
+  for (const auto& text : options.set) overrides.push_back(parse_override(text));
+  const auto plan = coupling::with_command_line(coupling::load_sweep(options.file), overrides);
+  const auto cases = coupling::checked_point_cases(plan, limits);
   std::set<double> sides, alphas, alphas_w;
   int replicas = 0;
   double memory = 0;
-  for (const auto& point : plan.points) {
-    Case c;
-    try {
-      c = coupling::point_case(plan, point);
-      check_case_for(c, CaseUse::particles, limits);
-    } catch (const InputError& e) {
-      throw InputError(fmt::format("{}: point {} (L/lambda {:g}, alpha {:g}, alpha_w {:g}): {}", options.file,
-                                   point.name, point.L_over_lambda, point.alpha, point.alpha_w, e.what()));
-    }
+  for (std::size_t k = 0; k < plan.points.size(); ++k) {
+    const auto& point = plan.points[k];
     sides.insert(point.L_over_lambda), alphas.insert(point.alpha), alphas_w.insert(point.alpha_w);
     replicas = std::max(replicas, point.replica + 1);
-    memory = std::max(memory, estimated_memory_bytes(c, CaseUse::particles));
+    memory = std::max(memory, estimated_memory_bytes(cases[k], CaseUse::particles));
   }
   fmt::print("{}: valid sweep file\n", options.file);
   fmt::print("  base case        {}\n", plan.base_case.string());

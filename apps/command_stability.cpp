@@ -81,11 +81,10 @@ Action add_stability(CLI::App& app) {
     write_json_atomically(std::filesystem::path(flags->output.out) / "summary.json", summary);
     // Rows named as stability.h5 names the modes it holds (mode0 the leading one).
     fmt::print("{:<7}  {:>14}  {:>14}  {:<20} {:>9}\n", "mode", "Re s (1/tau)", "Im s (1/tau)", "sector", "residual");
-    int written = 0;
+    const auto numbers = continuum::file_mode_numbers(spectrum, flags->modes);
     for (std::size_t k = 0; k < spectrum.modes.size(); ++k) {
       const auto& m = spectrum.modes[k];
-      const bool in_file = m.conserved.empty() && m.im >= 0 && written < flags->modes;
-      const std::string name = in_file ? fmt::format("mode{}", written++) : "-";
+      const std::string name = numbers[k] >= 0 ? fmt::format("mode{}", numbers[k]) : "-";
       const std::string note =
           !m.conserved.empty()
               ? "  changes the " + m.conserved + ": not a mode of the box (its residual means nothing)"
@@ -95,7 +94,7 @@ Action add_stability(CLI::App& app) {
     }
     fmt::print("{} unknowns, {} eigenvalues in {:.3g} s; modes marked - are not in stability.h5 (--modes {})\n",
                spectrum.unknowns, spectrum.modes.size(), spectrum.seconds, flags->modes);
-    fmt::print("{}\n", stability_verdict(spectrum));
+    fmt::print("{}\n", summary["verdict"].get<std::string>());
     fmt::print("outputs: {} (stability.h5, summary.json; zerog plot {} draws them)\n", flags->output.out,
                flags->output.out);
     return 0;

@@ -34,8 +34,7 @@ Action add_sweep(CLI::App& app) {
     std::vector<Override> overrides;
     for (const auto& text : o->set) overrides.push_back(parse_override(text));
     auto plan = coupling::with_command_line(coupling::load_sweep(o->file), overrides);
-    for (const auto& p : plan.points)  // every point's case is one the particles can run
-      check_case_for(coupling::point_case(plan, p), CaseUse::particles);
+    coupling::checked_point_cases(plan);  // every point's case is one the particles can run
     const MpiWorld world;
     prepare_output_on_rank0({o->out, false});
     // The folder keeps its own copies of the sweep file and case, and runs from them.

@@ -20,6 +20,12 @@ namespace {
 namespace fs = std::filesystem;
 
 fs::path write_case(const std::string& name, const std::string& text) { return write_case_in("zerog_cli_cases", name, text); }
+/// A temporary folder for one test's outputs, emptied first.
+fs::path fresh_folder(const std::string& name) {
+  const fs::path folder = fs::temp_directory_path() / name;
+  fs::remove_all(folder);
+  return folder;
+}
 
 const std::string kValid = "[physics]\nL_over_lambda = 15\nalpha = 0.9\nalpha_w = 0.6\n";
 
@@ -166,8 +172,7 @@ TEST(Coefficients, WarnsWhereKappaMinusMuIsNotPositive) {
 }
 
 TEST(Coefficients, RangeToFolderRefusesToOverwrite) {
-  const fs::path out = fs::temp_directory_path() / "zerog_cli_coefficients";
-  fs::remove_all(out);
+  const fs::path out = fresh_folder("zerog_cli_coefficients");
   auto r = run("coefficients --range 0.5:1:6 --out " + out.string());
   ASSERT_EQ(r.status, 0) << r.output;
   std::ifstream in(out / "coefficients.json");
@@ -189,8 +194,7 @@ nlohmann::json read_json_file(const fs::path& file) {
 nlohmann::json read_summary(const fs::path& folder) { return read_json_file(folder / "summary.json"); }
 
 TEST(Simulate, SummaryHasEveryKeyAndTheBudgetCloses) {
-  const fs::path out = fs::temp_directory_path() / "zerog_cli_simulate";
-  fs::remove_all(out);
+  const fs::path out = fresh_folder("zerog_cli_simulate");
   const auto file = write_case("run.toml", kSmallRun);
   const auto r = run("simulate --quiet " + file.string() + " --set particles.sample=500 --out " + out.string());
   ASSERT_EQ(r.status, 0) << r.output;
@@ -231,8 +235,7 @@ TEST(Simulate, KilledRunResumesToTheSameResult) {
   ASSERT_FALSE(fs::exists(killed / "summary.json"));
 
   // A checkpoint cut short (a full disk, an interrupted copy) says so and how to start afresh.
-  const fs::path cut = fs::temp_directory_path() / "zerog_cli_cut";
-  fs::remove_all(cut);
+  const fs::path cut = fresh_folder("zerog_cli_cut");
   fs::create_directories(cut);
   fs::copy_file(killed / "checkpoint.bin", cut / "checkpoint.bin");
   fs::resize_file(cut / "checkpoint.bin", fs::file_size(cut / "checkpoint.bin") - 1000);
@@ -253,8 +256,7 @@ TEST(Simulate, KilledRunResumesToTheSameResult) {
 
 TEST(Simulate, NoiseOnlyRunReportsNoCellsAndPlots) {
   // alpha = alpha_w = 1: equilibrium; whatever flow is measured is noise.
-  const fs::path out = fs::temp_directory_path() / "zerog_cli_noise";
-  fs::remove_all(out);
+  const fs::path out = fresh_folder("zerog_cli_noise");
   const auto file = write_case("noise.toml", "[physics]\nL_over_lambda = 1.875\nalpha = 1\nalpha_w = 1\n"
                                              "[particles]\nwarmup = 200\nsample = 8000\ngrid = [8, 8]\n");
   auto r = run("simulate --quiet " + file.string() + " --out " + out.string());
@@ -279,8 +281,7 @@ TEST(Simulate, NoiseOnlyRunReportsNoCellsAndPlots) {
 }
 
 TEST(Basestate, WritesTheSummaryAndFields) {
-  const fs::path out = fs::temp_directory_path() / "zerog_cli_basestate";
-  fs::remove_all(out);
+  const fs::path out = fresh_folder("zerog_cli_basestate");
   const auto r = run("basestate " + write_case("bs.toml", kValid).string() + " --set continuum.grid=[32,32] --out " + out.string());
   ASSERT_EQ(r.status, 0) << r.output;
   const auto s = read_summary(out);
@@ -316,8 +317,7 @@ TEST(Basestate, NoSolutionIsAFailureWithTheReason) {
 }
 
 TEST(Stability, WritesSpectrumModesAndPlotsAndTakesSlepcOptions) {
-  const fs::path out = fs::temp_directory_path() / "zerog_cli_stability";
-  fs::remove_all(out);
+  const fs::path out = fresh_folder("zerog_cli_stability");
   const auto file = write_case("stab.toml", kValid).string();
   auto r = run("stability " + file + " --set continuum.grid=[24,24] --out " + out.string() + " -- -stab_eps_nev 12");
   ASSERT_EQ(r.status, 0) << r.output;
@@ -388,8 +388,7 @@ TEST(Threshold, KilledSearchResumesWithoutRedoingFinishedEntries) {
   const auto before = read_json_file(partial)["entries"];
 
   // Entries of another search (here --steps) are not reused for this one.
-  const fs::path other = fs::temp_directory_path() / "zerog_cli_threshold_other";
-  fs::remove_all(other);
+  const fs::path other = fresh_folder("zerog_cli_threshold_other");
   fs::create_directories(other);
   fs::copy_file(partial, other / "thresholds.partial.json");
   const auto changed = run("threshold " + file + " --alpha 0.8,0.9,1 --steps 5 --set continuum.grid=[24,24] --out " +
@@ -424,8 +423,7 @@ TEST(Compare, EquilibriumParticlesAgreeWithTheUniformBaseState) {
   const auto file = write_case("equilibrium.toml", "[physics]\nL_over_lambda = 1.875\nalpha = 1\nalpha_w = 1\n"
                                                    "[particles]\nwarmup = 200\nsample = 8000\ngrid = [8, 8]\n"
                                                    "[continuum]\ngrid = [32, 32]\n");
-  const fs::path base = fs::temp_directory_path() / "zerog_cli_cmp";
-  fs::remove_all(base);
+  const fs::path base = fresh_folder("zerog_cli_cmp");
   ASSERT_EQ(run("simulate --quiet " + file.string() + " --out " + (base / "run").string()).status, 0);
   ASSERT_EQ(run("basestate " + file.string() + " --out " + (base / "base").string()).status, 0);
   const auto r = run("compare " + (base / "run").string() + " " + (base / "base").string() + " --out " + (base / "cmp").string());
@@ -455,8 +453,7 @@ nlohmann::json without_timing(nlohmann::json sweep) {
 }
 
 TEST(Sweep, ResumesWithoutRerunningFinishedPoints) {
-  const fs::path out = fs::temp_directory_path() / "zerog_cli_sweep";
-  fs::remove_all(out);
+  const fs::path out = fresh_folder("zerog_cli_sweep");
   const std::string sweep = std::string(CASES_DIR) + "/quick-sweep.toml";
   const std::string fast = " --quiet --out " + out.string();
   auto r = run("sweep " + sweep + fast);
@@ -479,8 +476,7 @@ TEST(Sweep, ResumesWithoutRerunningFinishedPoints) {
 }
 
 TEST(Sweep, KeepsItsFilesAndCommandLineAndWorksWhenTheOriginalsMove) {
-  const fs::path dir = fs::temp_directory_path() / "zerog_cli_sweep_kept";
-  fs::remove_all(dir);
+  const fs::path dir = fresh_folder("zerog_cli_sweep_kept");
   fs::create_directories(dir / "inputs");
   fs::copy_file(std::string(CASES_DIR) + "/quick-sweep.toml", dir / "inputs" / "sweep.toml");
   fs::copy_file(std::string(CASES_DIR) + "/small-alpha0.9-alphaw0.7.toml", dir / "inputs" / "small-alpha0.9-alphaw0.7.toml");
@@ -508,8 +504,7 @@ TEST(Flow, WritesFieldsAndSummaryPlotsAndComparesWithParticles) {
   const auto file = write_case("flow.toml", "[physics]\nL_over_lambda = 1.875\nalpha = 0.9\nalpha_w = 0.5\n"
                                             "[particles]\nwarmup = 200\nsample = 4000\ngrid = [8, 8]\n"
                                             "[continuum]\ngrid = [24, 24]\nwalls = \"kinetic\"\n");
-  const fs::path base = fs::temp_directory_path() / "zerog_cli_flow";
-  fs::remove_all(base);
+  const fs::path base = fresh_folder("zerog_cli_flow");
   auto r = run("flow " + file.string() + " --out " + (base / "flow").string());
   ASSERT_EQ(r.status, 0) << r.output;
   // Progress: each Newton iteration's residual, then where the outputs are; none with --quiet.
@@ -550,8 +545,7 @@ TEST(Labels, EveryContinuumOutputNamesItsModel) {
                                               "[particles]\nwarmup = 100\nsample = 500\ngrid = [6, 6]\n"
                                               "[continuum]\ngrid = [12, 12]\nwalls = \"kinetic\"\nmodel = \"r13\"\n")
                         .string();
-  const fs::path base = fs::temp_directory_path() / "zerog_cli_labels";
-  fs::remove_all(base);
+  const fs::path base = fresh_folder("zerog_cli_labels");
   auto r = run("flow " + file + " --out " + (base / "flow").string());
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("R13, kinetic walls: u_max = "), std::string::npos) << r.output;
@@ -577,8 +571,7 @@ TEST(Compare, OtherPhysicsIsRefusedOrRecordedWhenAllowed) {
                                                 "[particles]\nwarmup = 50\nsample = 300\ngrid = [6, 6]\n"
                                                 "[continuum]\ngrid = [8, 8]\n")
                         .string();
-  const fs::path base = fs::temp_directory_path() / "zerog_cli_mismatch";
-  fs::remove_all(base);
+  const fs::path base = fresh_folder("zerog_cli_mismatch");
   ASSERT_EQ(run("simulate --quiet " + file + " --out " + (base / "run").string()).status, 0);
   ASSERT_EQ(run("flow " + file + " --set physics.alpha_w=0.7 --out " + (base / "flow").string()).status, 0);
   const std::string compare = "compare " + (base / "run").string() + " " + (base / "flow").string() + " --out ";
@@ -600,8 +593,7 @@ TEST(Flow, StartsFromAnEarlierFlowOnAnotherGrid) {
   // (interpolated) finds the same one as from the base state.
   const auto file = write_case("flow_start.toml", "[physics]\nL_over_lambda = 1.875\nalpha = 0.9\nalpha_w = 0.5\n"
                                                   "[continuum]\ngrid = [20, 20]\nwalls = \"kinetic\"\n").string();
-  const fs::path base = fs::temp_directory_path() / "zerog_cli_flow_start";
-  fs::remove_all(base);
+  const fs::path base = fresh_folder("zerog_cli_flow_start");
   ASSERT_EQ(run("flow " + file + " --set continuum.grid=[12,12] --out " + (base / "coarse").string()).status, 0);
   ASSERT_EQ(run("flow " + file + " --out " + (base / "direct").string()).status, 0);
   auto r = run("flow " + file + " --start " + (base / "coarse").string() + " --out " + (base / "started").string());
@@ -676,8 +668,7 @@ TEST(Compare, QuickSweepAgainstNavierStokesEndToEnd) {
   for (const char* png : {"fields_vs_knudsen.png", "map_L1.877.png"}) EXPECT_TRUE(fs::exists(out / "plots" / png)) << png;
 
   // Continuum thresholds of another case (kinetic walls, the sweep's are fixed) are not taken for the sweep's.
-  const fs::path kinetic = fs::temp_directory_path() / "zerog_cli_chain_kinetic";
-  fs::remove_all(kinetic);
+  const fs::path kinetic = fresh_folder("zerog_cli_chain_kinetic");
   ASSERT_EQ(run("threshold " + std::string(CASES_DIR) + "/small-alpha0.9-alphaw0.7.toml --steps 2 --set continuum.grid=[16,16] "
                 "--set continuum.walls=kinetic --out " + kinetic.string()).status, 0);
   const auto refused = run("compare " + sweep.string() + " --continuum-grid 16 --continuum " + kinetic.string() +
@@ -690,8 +681,7 @@ TEST(Compare, QuickSweepAgainstNavierStokesEndToEnd) {
 
 TEST(Sweep, FailedPointIsRecordedReportedAndNotRerun) {
   // alpha = 0.3 without the TC model collapses within a second; the sweep goes on.
-  const fs::path folder = fs::temp_directory_path() / "zerog_cli_sweep_failure";
-  fs::remove_all(folder);
+  const fs::path folder = fresh_folder("zerog_cli_sweep_failure");
   fs::create_directories(folder);
   std::ofstream(folder / "sweep.toml") << "case = \"" << CASES_DIR << "/large-alpha0.9-alphaw0.6.toml\"\n"
                                        << "L_over_lambda = [6]\nalpha = [0.3]\nalpha_w = [0.1]\n[set]\n"
@@ -752,8 +742,7 @@ TEST(Sweep, KilledSweepResumesToTheSameAggregate) {
 }
 
 TEST(Simulate, CheckpointOfAnotherCaseIsNotResumed) {
-  const fs::path out = fs::temp_directory_path() / "zerog_cli_foreign";
-  fs::remove_all(out);
+  const fs::path out = fresh_folder("zerog_cli_foreign");
   fs::create_directories(out);
   std::ofstream(out / "checkpoint.bin") << std::string(8, '\0') << "{}";
   const auto r = run("simulate --quiet " + write_case("foreign.toml", kSmallRun).string() + " --out " + out.string());
@@ -764,8 +753,7 @@ TEST(Simulate, CheckpointOfAnotherCaseIsNotResumed) {
 }  // namespace
 
 TEST(Onset, AmplitudeCurveEndToEndResumesAndPlots) {
-  const fs::path out = fs::temp_directory_path() / "zerog_cli_onset";
-  fs::remove_all(out);
+  const fs::path out = fresh_folder("zerog_cli_onset");
   const std::string command = "onset " + std::string(CASES_DIR) +
                               "/small-alpha0.9-alphaw0.7.toml --alpha-w 1,0.7,0.4 --replicas 2 --fit-above 0.3 "
                               "--set particles.warmup=300 --set particles.sample=3000 --quiet --out " + out.string();
@@ -826,8 +814,7 @@ TEST(Onset, BadInputExitsTwo) {
 
 
 TEST(Onset, PointsOfAnotherCaseAreRefusedOrRerunNeverReused) {
-  const fs::path out = fs::temp_directory_path() / "zerog_cli_onset_stale";
-  fs::remove_all(out);
+  const fs::path out = fresh_folder("zerog_cli_onset_stale");
   const std::string command = "onset " + std::string(CASES_DIR) +
                               "/small-alpha0.9-alphaw0.7.toml --alpha-w 1,0.7,0.4 --replicas 1 --fit-above 0.3 "
                               "--set particles.warmup=300 --set particles.sample=3000 --quiet --out " + out.string();
@@ -857,8 +844,7 @@ TEST(Onset, PointsOfAnotherCaseAreRefusedOrRerunNeverReused) {
 
 TEST(OutputFolder, OneRunPerFolderOverwriteClearsAndUnwritableIsFoundFirst) {
   const auto file = write_case("guarded.toml", kSmallRun);
-  const fs::path out = fs::temp_directory_path() / "zerog_cli_guarded";
-  fs::remove_all(out);
+  const fs::path out = fresh_folder("zerog_cli_guarded");
   const std::string exe = ZEROG_EXE, folder = out.string(), path = file.string();
   std::vector<char*> argv{const_cast<char*>(exe.c_str()), const_cast<char*>("simulate"), const_cast<char*>("--quiet"),
                           const_cast<char*>(path.c_str()), const_cast<char*>("--set"),

@@ -164,6 +164,10 @@ FlowSolution solve_flow(const FlowProblem& p, const Case& c, const FlowGrid& g, 
   auto say = [&](const std::string& what) {
     if (progress) progress(what);
   };
+  auto add_counts = [](FlowSolution& to, const FlowSolution& from) {  // a solve made on the way
+    to.newton_iterations += from.newton_iterations, to.linear_iterations += from.linear_iterations;
+    to.continuation_steps += from.continuation_steps;
+  };
   check_flow_grid(p, g);
   if (p.forcing.empty()) check_flow_energy_source(c.source, p.walls);  // a manufactured solution's forcing is a source too
   const auto begin = std::chrono::steady_clock::now();
@@ -189,8 +193,7 @@ FlowSolution solve_flow(const FlowProblem& p, const Case& c, const FlowGrid& g, 
       ns.model = FlowModel::navier_stokes;
       say("the Navier-Stokes flow first (the 13-moment start)");
       const auto first = solve_flow(ns, c, ns.grid({g.nx, g.ny}), nullptr, progress);
-      solution.newton_iterations += first.newton_iterations, solution.linear_iterations += first.linear_iterations;
-      solution.continuation_steps += first.continuation_steps;
+      add_counts(solution, first);
       return grad13_from_navier_stokes(p, g, first.q);
     };
     std::vector<double> q = from_navier_stokes(p);
@@ -212,8 +215,7 @@ FlowSolution solve_flow(const FlowProblem& p, const Case& c, const FlowGrid& g, 
         say(fmt::format("that failed too; {} on {}x{} cells first (mesh sequencing)", p.info().label, coarse->nx,
                         coarse->ny));
         const auto first = solve_flow(p, c, *coarse, nullptr, progress);
-        solution.newton_iterations += first.newton_iterations, solution.linear_iterations += first.linear_iterations;
-        solution.continuation_steps += first.continuation_steps;
+        add_counts(solution, first);
         q = flow_start_from(g, flow_fields(p, c, *coarse, first.q), "the flow on the coarser grid");
         say(fmt::format("{} on {}x{} cells from it", p.info().label, g.nx, g.ny));
         SteadySolver fine(p, g, q, progress);  // a new one: a failed factorisation stays with its KSP

@@ -152,6 +152,14 @@ Spectrum solve_stability(const FlowProblem& p, const FlowGrid& g, const std::vec
 
 namespace zerog::continuum {
 
+std::vector<int> file_mode_numbers(const Spectrum& s, int count) {
+  std::vector<int> numbers(s.modes.size(), -1);
+  int next = 0;
+  for (std::size_t k = 0; k < s.modes.size() && next < count; ++k)
+    if (s.modes[k].conserved.empty() && s.modes[k].im >= 0) numbers[k] = next++;  // a conjugate adds nothing
+  return numbers;
+}
+
 std::string stability_verdict(const Spectrum& s) {
   if (s.leading < 0)
     return "verdict: undecided: every computed eigenvalue changes a conserved quantity (ask for more with --nev)";
@@ -188,9 +196,11 @@ FieldSet spectrum_fields(const Spectrum& s, const Case& c, const FlowGrid& g, co
   std::array<const char*, navier_stokes_unknowns.size()> names{}, units{};
   names[centred_n] = "n", names[centred_u_x] = "ux", names[centred_u_y] = "uy", names[centred_T] = "T";
   units[centred_n] = "n_bar", units[centred_u_x] = units[centred_u_y] = "sqrt(T0/m)", units[centred_T] = "T0";
-  int written = 0;
-  for (const auto& m : s.modes) {
-    if (!m.conserved.empty() || m.im < 0 || written == count) continue;  // a conjugate adds nothing
+  const auto numbers = file_mode_numbers(s, count);
+  for (std::size_t k = 0; k < s.modes.size(); ++k) {
+    const Mode& m = s.modes[k];
+    const int written = numbers[k];
+    if (written < 0) continue;
     double flow = 0, heat = 0;
     for (int part = 0; part < 2; ++part) {
       const auto& f = part == 0 ? m.real : m.imag;
@@ -207,7 +217,6 @@ FieldSet spectrum_fields(const Spectrum& s, const Case& c, const FlowGrid& g, co
             {fmt::format("mode{}_{}_{}", written, names[field], part == 0 ? "re" : "im"), units[field], std::move(v), {}});
       }
     set.parameters[fmt::format("mode{}", written)] = {{"re", m.re}, {"im", m.im}, {"sector", m.sector}};
-    ++written;
   }
   // The spectrum: sector 0..3 = (even|odd)-x + 2 (even|odd)-y, -1 mixed; conserved 0 none,
   // 1 particle number, 2 momentum.

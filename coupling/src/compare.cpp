@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 
 #include "zerog/core/errors.hpp"
+#include "zerog/coupling/knudsen_layer.hpp"
 
 namespace zerog::coupling {
 namespace {
@@ -110,11 +111,11 @@ std::string markdown_report(const std::vector<FieldComparison>& comparisons, con
   if (const auto layer = context.value("knudsen_layer", nlohmann::json::object()); layer.value("applied", false)) {
     std::vector<std::string> walls = layer.value("walls", std::vector<std::string>{});
     text += fmt::format(
-        "Knudsen layer: the continuum's T and n in the {} bins within 3 local mean free paths of the thermal walls "
+        "Knudsen layer: the continuum's T and n in the {} bins within {:g} local mean free paths of the thermal walls "
         "({}) include the Knudsen layer of elastic hard disks measured with the particles (Sone's slip-flow theory; "
         "at most {:.2g} % of T), so that wall bins compare like with like; `--no-knudsen-layer` compares the fields "
         "as solved.\n\n",
-        layer.value("bins", 0), fmt::join(walls, ", "), 100 * layer.value("largest_relative_change", 0.0));
+        layer.value("bins", 0), kKnudsenLayerDepth, fmt::join(walls, ", "), 100 * layer.value("largest_relative_change", 0.0));
   } else if (layer.contains("why")) {
     text += fmt::format("Knudsen layer: not added ({}).\n\n", layer.value("why", ""));
   }

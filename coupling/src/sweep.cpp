@@ -211,6 +211,20 @@ Case point_case(const SweepPlan& plan, const SweepPoint& p) {
   return load_case(plan.base_case, overrides);
 }
 
+std::vector<Case> checked_point_cases(const SweepPlan& plan, const ResourceLimits& limits) {
+  std::vector<Case> cases;
+  for (const auto& point : plan.points) {
+    try {
+      cases.push_back(point_case(plan, point));
+      check_case_for(cases.back(), CaseUse::particles, limits);
+    } catch (const InputError& e) {
+      throw InputError(fmt::format("{}: point {} (L/lambda {:g}, alpha {:g}, alpha_w {:g}): {}", plan.file.string(),
+                                   point.name, point.L_over_lambda, point.alpha, point.alpha_w, e.what()));
+    }
+  }
+  return cases;
+}
+
 void reconcile_sweep_points(const SweepPlan& plan, const fs::path& out, bool rerun_changed) {
   std::set<std::string> names;
   for (const auto& p : plan.points)  // folder names keep 6 significant digits: closer values would share one

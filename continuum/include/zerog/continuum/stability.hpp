@@ -38,6 +38,10 @@ struct Spectrum {
   std::size_t unknowns = 0;
 };
 
+/// The number stability.h5 gives each mode (mode<k>), -1 for one it leaves out: the first
+/// `count` that keep the conserved quantities, one of each conjugate pair (Im s >= 0).
+std::vector<int> file_mode_numbers(const Spectrum& s, int count);
+
 /// One line on the spectrum's leading mode: "stable" (it decays), "unstable" (it grows), or
 /// "undecided" (no computed mode keeps the conserved quantities), with its rate and sector.
 std::string stability_verdict(const Spectrum& s);

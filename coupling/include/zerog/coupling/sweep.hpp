@@ -81,6 +81,10 @@ bool is_sweep_file(const std::filesystem::path& file);
 /// The case of one point: the base case with the sweep's and the point's overrides.
 Case point_case(const SweepPlan& plan, const SweepPoint& point);
 
+/// Every point's case, each checked against the particle rules; throws InputError naming the
+/// first point refused, its parameters and the reason.
+std::vector<Case> checked_point_cases(const SweepPlan& plan, const ResourceLimits& limits = ResourceLimits::of_this_machine());
+
 /// Makes `out` hold only points of this plan, before any runs (on one rank): a point folder
 /// made for another case (its record, summary or failure against the point's resolved case)
 /// is refused with InputError naming the points and what differs or, with `rerun_changed`,
