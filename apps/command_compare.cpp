@@ -83,7 +83,7 @@ Action add_compare(CLI::App& app) {
       const fs::path out = o->out;
       write_text_atomically(out / "report.md", coupling::sweep_report(result));
       write_json_atomically(out / "summary.json", result);
-      if (run_plot_script({o->out}) != 0) throw RuntimeFailure("the comparison figures could not be drawn");
+      if (run_plot({o->out}) != 0) throw RuntimeFailure("the comparison figures could not be drawn");
       fmt::print("report: {}\n", (out / "report.md").string());
       return 0;
 #else
@@ -152,7 +152,7 @@ Action add_compare(CLI::App& app) {
                            {"comparison", coupling::to_json(comparisons)}};
     if (is_flow) summary.update({{"flow", flow}, {"structure", structure}});
     write_json_atomically(out / "summary.json", summary);
-    if (run_plot_script({o->out}) != 0) throw RuntimeFailure("the comparison figure could not be drawn");
+    if (run_plot({o->out}) != 0) throw RuntimeFailure("the comparison figure could not be drawn");
     fmt::print("report: {}\n", (out / "report.md").string());
     return 0;
   };

@@ -12,29 +12,34 @@ namespace zerog::app {
 
 namespace {
 
-/// The figures' script: $ZEROG_SCRIPTS_DIR, else share/zerog beside an installed program
-/// (cmake --install), else the source tree's scripts/ the program was built from.
-std::filesystem::path plot_script() {
+/// The folder holding the `zerog` Python package: $ZEROG_PYTHON_DIR, else the one installed
+/// beside the program (cmake --install: PREFIX/ZEROG_PYTHON_INSTALL_DIR), else the source
+/// tree's python/ the program was built from.
+std::filesystem::path python_package_dir() {
   namespace fs = std::filesystem;
-  if (const char* from_env = std::getenv("ZEROG_SCRIPTS_DIR")) return fs::path(from_env) / "zerog_plot.py";
+  if (const char* from_env = std::getenv("ZEROG_PYTHON_DIR")) return from_env;
   std::error_code ec;
   const fs::path program = fs::read_symlink("/proc/self/exe", ec);
   if (!ec) {
-    const fs::path installed = program.parent_path().parent_path() / "share" / "zerog" / "zerog_plot.py";
-    if (fs::exists(installed, ec)) return installed;
+    const fs::path installed = program.parent_path().parent_path() / ZEROG_PYTHON_INSTALL_DIR;
+    if (fs::exists(installed / "zerog" / "plot.py", ec)) return installed;
   }
-  return fs::path(ZEROG_SCRIPTS_DIR) / "zerog_plot.py";
+  return ZEROG_PYTHON_SOURCE_DIR;
 }
 
 }  // namespace
 
-int run_plot_script(const std::vector<std::string>& arguments) {
+int run_plot(const std::vector<std::string>& arguments) {
   namespace fs = std::filesystem;
-  const fs::path script = plot_script();
-  if (!fs::exists(script)) throw RuntimeFailure(fmt::format("plot script {} is missing", script.string()));
+  const fs::path package = python_package_dir();
+  if (!fs::exists(package / "zerog" / "plot.py"))
+    throw RuntimeFailure(fmt::format("the zerog Python package is missing from {}", package.string()));
+  std::string path = package.string();
+  if (const char* earlier = std::getenv("PYTHONPATH"); earlier && *earlier) path += std::string(":") + earlier;
+  setenv("PYTHONPATH", path.c_str(), 1);
   // Debian's numpy, h5py and matplotlib are importable from /usr/bin/python3 only.
   const std::string python = fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
-  std::vector<std::string> storage{python, script.string()};
+  std::vector<std::string> storage{python, "-m", "zerog.plot"};
   storage.insert(storage.end(), arguments.begin(), arguments.end());
   std::vector<char*> argv;
   for (auto& a : storage) argv.push_back(a.data());
@@ -46,7 +51,7 @@ int run_plot_script(const std::vector<std::string>& arguments) {
   }
   int status = 0;
   if (child < 0 || waitpid(child, &status, 0) < 0) throw RuntimeFailure("cannot start " + python);
-  if (!WIFEXITED(status)) throw RuntimeFailure("the plot script was killed");
+  if (!WIFEXITED(status)) throw RuntimeFailure("the figures' Python process was killed");
   return WEXITSTATUS(status);
 }
 
@@ -61,7 +66,7 @@ Action add_plot(CLI::App& app) {
     if (!run->empty() && !fs::is_directory(*run)) throw InputError(fmt::format("--particles {}: no such folder", *run));
     std::vector<std::string> arguments{*folder};
     if (!run->empty()) arguments.push_back(*run);
-    return run_plot_script(arguments);
+    return run_plot(arguments);
   };
 }
 

@@ -26,8 +26,8 @@ Action add_compare(CLI::App& app);
 Action add_sweep(CLI::App& app);
 Action add_onset(CLI::App& app);
 
-/// Runs scripts/zerog_plot.py with these arguments; returns its exit status.
-int run_plot_script(const std::vector<std::string>& arguments);
+/// Draws the figures: python3 -m zerog.plot with these arguments; returns its exit status.
+int run_plot(const std::vector<std::string>& arguments);
 
 /// Options after `--` on the command line, for PETSc and SLEPc.
 std::vector<std::string>& solver_options();

@@ -20,7 +20,8 @@ target_compile_definitions(test_sweep PRIVATE CASES_DIR="${PROJECT_SOURCE_DIR}/c
 
 # The zerog program end to end: exit codes and messages for good and bad input.
 zerog_gtest(test_cli integration SOURCES test_cli.cpp LIBS GTest::gtest_main nlohmann_json::nlohmann_json)
-target_compile_definitions(test_cli PRIVATE ZEROG_EXE="$<TARGET_FILE:zerog>" CASES_DIR="${PROJECT_SOURCE_DIR}/cases")
+target_compile_definitions(test_cli PRIVATE ZEROG_EXE="$<TARGET_FILE:zerog>" CASES_DIR="${PROJECT_SOURCE_DIR}/cases"
+                                           SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(test_cli zerog)
 
 # The rules of each command beyond the loader's, its limits and messages

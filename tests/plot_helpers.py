@@ -1,17 +1,16 @@
 #!/usr/bin/python3
-"""The figures' helpers in scripts/zerog_plot.py: units as mathtext (no raw "sigma^-2"),
+"""The figures' helpers in zerog.plot (python/zerog/plot.py): units as mathtext (no raw "sigma^-2"),
 map axes that end at 0 and 1 (no alpha_w axis to 1.3), and missing map points drawn grey,
 not in the colour of zero. Usage: plot_helpers.py SOURCE_DIR; exit 1 naming what fails."""
-import importlib.util
 import os
 import sys
 
 import matplotlib
 import numpy as np
 
-spec = importlib.util.spec_from_file_location("zerog_plot", os.path.join(sys.argv[1], "scripts", "zerog_plot.py"))
-plot = importlib.util.module_from_spec(spec)
-spec.loader.exec_module(plot)
+sys.path.insert(0, os.path.join(sys.argv[1], "python"))
+from zerog import plot  # noqa: E402
+
 failures = []
 for raw, tex in [("sigma^-2", r"$\sigma^{-2}$"), ("sqrt(T0/m)", r"$\sqrt{T_0/m}$"), ("1/tau", r"$1/\tau$"),
                  ("T0^(3/2) m^(-1/2) sigma^-2", r"$T_0^{3/2}\,m^{-1/2}\,\sigma^{-2}$"), ("n_bar", r"$\bar{n}$")]:

@@ -177,6 +177,7 @@ TEST(Coefficients, RangeToFolderRefusesToOverwrite) {
   ASSERT_EQ(r.status, 0) << r.output;
   std::ifstream in(out / "coefficients.json");
   EXPECT_EQ(nlohmann::json::parse(in).size(), 6u);
+  EXPECT_EQ(python_load_failures(out, "coefficients"), "");
   r = run("coefficients --range 0.5:1:6 --out " + out.string());
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.output.find("holds a finished run"), std::string::npos) << r.output;
@@ -278,6 +279,7 @@ TEST(Simulate, NoiseOnlyRunReportsNoCellsAndPlots) {
   ASSERT_EQ(r.status, 0) << r.output;
   for (const char* png : {"temperature.png", "vorticity.png", "density.png", "profiles.png"})
     EXPECT_TRUE(fs::exists(out / "plots" / png)) << png;
+  EXPECT_EQ(python_load_failures(out, "simulate"), "");
 }
 
 TEST(Basestate, WritesTheSummaryAndFields) {
@@ -289,6 +291,7 @@ TEST(Basestate, WritesTheSummaryAndFields) {
     EXPECT_TRUE(s.contains(key)) << key;
   EXPECT_LT(std::abs(s["mass_residual"].get<double>()), 1e-10);
   EXPECT_TRUE(fs::exists(out / "basestate.h5") && fs::exists(out / "basestate.xmf") && fs::exists(out / "basestate_bins.h5"));
+  EXPECT_EQ(python_load_failures(out, "basestate"), "");
 }
 
 TEST(Basestate, SolverOptionsAfterTheSeparatorReachPetsc) {
@@ -340,6 +343,7 @@ TEST(Stability, WritesSpectrumModesAndPlotsAndTakesSlepcOptions) {
   EXPECT_TRUE(fs::exists(out / "stability.h5") && fs::exists(out / "stability.xmf"));
   ASSERT_EQ(run("plot " + out.string()).status, 0);
   for (const char* png : {"spectrum.png", "modes.png"}) EXPECT_TRUE(fs::exists(out / "plots" / png)) << png;
+  EXPECT_EQ(python_load_failures(out, "stability"), "");
   r = run("stability " + file + " --set continuum.grid=[8,8] --overwrite --out " + out.string() + " -- -stab_st_type nonsense");
   EXPECT_EQ(r.status, 2) << r.output;
   EXPECT_NE(r.output.find("options after --"), std::string::npos) << r.output;
@@ -416,6 +420,7 @@ TEST(Threshold, KilledSearchResumesWithoutRedoingFinishedEntries) {
   EXPECT_FALSE(fs::exists(partial));
   ASSERT_EQ(run("plot " + out).status, 0);
   for (const char* png : {"growth.png", "threshold.png"}) EXPECT_TRUE(fs::exists(killed / "plots" / png)) << png;
+  EXPECT_EQ(python_load_failures(killed, "threshold"), "");
 }
 
 TEST(Compare, EquilibriumParticlesAgreeWithTheUniformBaseState) {
@@ -440,6 +445,7 @@ TEST(Compare, EquilibriumParticlesAgreeWithTheUniformBaseState) {
   EXPECT_NEAR(n["relative_difference"].get<double>(), L * L / ((L - 1) * (L - 1)) - 1, 4 * n["error"].get<double>());
   EXPECT_TRUE(fs::exists(base / "cmp" / "report.md"));
   EXPECT_TRUE(fs::exists(base / "cmp" / "plots" / "basestate_vs_particles.png"));
+  EXPECT_EQ(python_load_failures(base / "cmp", "compare"), "");
   EXPECT_EQ(run("compare " + (base / "base").string() + " " + (base / "run").string() + " --out " + (base / "bad").string()).status, 2);
 }
 
@@ -473,6 +479,7 @@ TEST(Sweep, ResumesWithoutRerunningFinishedPoints) {
   bool map = false;
   for (const auto& f : fs::directory_iterator(out / "plots")) map = map || f.path().filename().string().rfind("map_L", 0) == 0;
   EXPECT_TRUE(map);
+  EXPECT_EQ(python_load_failures(out, "sweep"), "");
 }
 
 TEST(Sweep, KeepsItsFilesAndCommandLineAndWorksWhenTheOriginalsMove) {
@@ -526,6 +533,7 @@ TEST(Flow, WritesFieldsAndSummaryPlotsAndComparesWithParticles) {
   ASSERT_EQ(run("plot " + (base / "flow").string()).status, 0);
   for (const char* png : {"temperature.png", "vorticity.png", "density.png", "profiles.png"})
     EXPECT_TRUE(fs::exists(base / "flow" / "plots" / png)) << png;
+  EXPECT_EQ(python_load_failures(base / "flow", "flow"), "");
   ASSERT_EQ(run("simulate --quiet " + file.string() + " --out " + (base / "run").string()).status, 0);
   r = run("compare " + (base / "run").string() + " " + (base / "flow").string() + " --out " + (base / "cmp").string());
   ASSERT_EQ(r.status, 0) << r.output;
@@ -536,6 +544,10 @@ TEST(Flow, WritesFieldsAndSummaryPlotsAndComparesWithParticles) {
     for (const char* key : {"u_max", "n_cells", "cells", "n_flow_centers", "flow_centers", "lower_left_sign"})
       EXPECT_TRUE(c["structure"][side].contains(key)) << side << " " << key;
   EXPECT_TRUE(fs::exists(base / "cmp" / "plots" / "flow_vs_particles.png"));
+  EXPECT_EQ(python_load_failures(base / "cmp", "compare"), "");
+  // docs/python.md's example, on this run and flow.
+  EXPECT_EQ(python_test_failures("doc_example.py", (base / "run").string() + " " + (base / "flow").string() + " " +
+                                                       (base / "doc_example").string()), "");
 }
 
 TEST(Labels, EveryContinuumOutputNamesItsModel) {
@@ -666,6 +678,7 @@ TEST(Compare, QuickSweepAgainstNavierStokesEndToEnd) {
   const std::string report = read_text(out / "report.md");
   EXPECT_NE(report.find("## Onset thresholds"), std::string::npos);
   for (const char* png : {"fields_vs_knudsen.png", "map_L1.877.png"}) EXPECT_TRUE(fs::exists(out / "plots" / png)) << png;
+  EXPECT_EQ(python_load_failures(out, "compare"), "");
 
   // Continuum thresholds of another case (kinetic walls, the sweep's are fixed) are not taken for the sweep's.
   const fs::path kinetic = fresh_folder("zerog_cli_chain_kinetic");
@@ -792,6 +805,8 @@ TEST(Onset, AmplitudeCurveEndToEndResumesAndPlots) {
   EXPECT_EQ(read_json_file(out / "onset.json")["fits"], first["fits"]);
   ASSERT_EQ(run("plot " + out.string()).status, 0);
   EXPECT_TRUE(fs::exists(out / "plots" / "amplitude_curve.png"));
+  EXPECT_EQ(python_load_failures(out, "onset"), "");
+  EXPECT_EQ(python_load_failures(out / "alphaw0.7", "simulate"), "");  // a point of replicas
 }
 
 TEST(Onset, BadInputExitsTwo) {

@@ -50,6 +50,45 @@ TEST(FieldFile, RoundTrip) {
   EXPECT_NE(text.find("Dimensions=\"3 4\""), std::string::npos);  // ny+1, nx+1 nodes
 }
 
+TEST(FieldFile, VelocityPairsAreVectorsForParaView) {
+  // u_x, u_y and a mode's ux_re, uy_re become the vectors u and mode0_u_re, (x, y, 0) per
+  // cell, named in the sidecar as vectors; P_xx and P_xy are no pair.
+  const auto folder = fresh_folder("vectors");
+  auto set = example();
+  set.fields.push_back({"u_x", "sqrt(T0/m)", {1, 2, 3, 4, 5, 6}, {}});
+  set.fields.push_back({"u_y", "sqrt(T0/m)", {-1, -2, -3, -4, -5, -6}, {}});
+  set.fields.push_back({"mode0_ux_re", "1", {0, 0, 1, 0, 0, 0}, {}});
+  set.fields.push_back({"mode0_uy_re", "1", {0, 0, 0, 0, 2, 0}, {}});
+  set.fields.push_back({"P_xx", "T0 sigma^-2", {1, 1, 1, 1, 1, 1}, {}});
+  set.fields.push_back({"P_xy", "T0 sigma^-2", {0, 0, 0, 0, 0, 0}, {}});
+  zerog::write_field_file(folder / "fields.h5", set);
+  std::ifstream xmf(folder / "fields.xmf");
+  const std::string text((std::istreambuf_iterator<char>(xmf)), {});
+  EXPECT_NE(text.find("<Attribute Name=\"u\" AttributeType=\"Vector\""), std::string::npos) << text;
+  EXPECT_NE(text.find("<Attribute Name=\"mode0_u_re\" AttributeType=\"Vector\""), std::string::npos) << text;
+  EXPECT_NE(text.find("Dimensions=\"2 3 3\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">fields.h5:/vectors/u<"),
+            std::string::npos) << text;
+  int vectors = 0;
+  for (auto at = text.find("AttributeType=\"Vector\""); at != std::string::npos; at = text.find("AttributeType=\"Vector\"", at + 1))
+    ++vectors;
+  EXPECT_EQ(vectors, 2) << text;
+  const hid_t file = H5Fopen((folder / "fields.h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(file, 0);
+  std::vector<double> u(18);
+  const hid_t set_id = H5Dopen2(file, "/vectors/u", H5P_DEFAULT);
+  ASSERT_GE(set_id, 0);
+  H5Dread(set_id, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, u.data());
+  H5Dclose(set_id);
+  EXPECT_EQ(H5Lexists(file, "/vectors/P_x", H5P_DEFAULT), 0);
+  H5Fclose(file);
+  for (int k = 0; k < 6; ++k) {
+    EXPECT_EQ(u[3 * k], k + 1);
+    EXPECT_EQ(u[3 * k + 1], -(k + 1));
+    EXPECT_EQ(u[3 * k + 2], 0.0);
+  }
+  EXPECT_EQ(zerog::read_field_file(folder / "fields.h5").fields.size(), set.fields.size());  // the reader skips them
+}
+
 TEST(FieldFile, GridCoordinatesInBothUnits) {
   const auto g = example().grid;
   EXPECT_EQ(g.centres(0), (std::vector<double>{5, 15, 25}));

@@ -62,14 +62,16 @@ void check(herr_t status, const std::string& what) {
   if (status < 0) fail(what);
 }
 
+/// A variable-length UTF-8 string: h5py (and so zerog.load) reads it as str, not bytes.
 void write_string_attribute(hid_t target, const std::string& name, const std::string& text) {
   Handle type(H5Tcopy(H5T_C_S1), H5Tclose, "copy a string type");
-  check(H5Tset_size(type, text.empty() ? 1 : text.size()), "size a string");
+  check(H5Tset_size(type, H5T_VARIABLE), "size a string");
   check(H5Tset_cset(type, H5T_CSET_UTF8), "set a character set");
   Handle space(H5Screate(H5S_SCALAR), H5Sclose, "create a scalar space");
   Handle attribute(H5Acreate2(target, name.c_str(), type, space, H5P_DEFAULT, H5P_DEFAULT),
                    H5Aclose, "create attribute " + name);
-  check(H5Awrite(attribute, type, text.empty() ? "" : text.c_str()), "write attribute " + name);
+  const char* data = text.c_str();
+  check(H5Awrite(attribute, type, &data), "write attribute " + name);
 }
 
 void write_double_attribute(hid_t target, const std::string& name, double value) {
@@ -82,7 +84,18 @@ void write_double_attribute(hid_t target, const std::string& name, double value)
 std::string read_string_attribute(hid_t target, const std::string& name) {
   Handle attribute(H5Aopen(target, name.c_str(), H5P_DEFAULT), H5Aclose, "open attribute " + name);
   Handle type(H5Aget_type(attribute), H5Tclose, "read the type of " + name);
-  std::string text(H5Tget_size(type), '\0');
+  if (H5Tget_class(type) != H5T_STRING) throw RuntimeFailure(fmt::format("attribute '{}' is not a string", name));
+  if (H5Tis_variable_str(type) > 0) {
+    Handle memory(H5Tcopy(H5T_C_S1), H5Tclose, "copy a string type");
+    check(H5Tset_size(memory, H5T_VARIABLE), "size a string");
+    check(H5Tset_cset(memory, H5Tget_cset(type)), "set a character set");
+    char* data = nullptr;
+    check(H5Aread(attribute, memory, &data), "read attribute " + name);
+    std::string text = data ? data : "";
+    H5free_memory(data);
+    return text;
+  }
+  std::string text(H5Tget_size(type), '\0');  // a fixed-length string, as other writers make
   Handle memory(H5Tcopy(H5T_C_S1), H5Tclose, "copy a string type");
   check(H5Tset_size(memory, text.size()), "size a string");
   check(H5Tset_cset(memory, H5Tget_cset(type)), "set a character set");
@@ -128,6 +141,30 @@ void flatten_scalars(const nlohmann::json& value, const std::string& prefix, hid
   }
 }
 
+/// The vectors of a field set, for ParaView's glyphs and streamlines: every pair NAME_x /
+/// NAME_y (u_x and u_y give u; u_x_sym and u_y_sym give u_sym; a mode's ux_re and uy_re
+/// give u_re), as (vector name, x component, y component).
+struct VectorField {
+  std::string name;
+  const Field *x, *y;
+};
+std::vector<VectorField> vector_fields(const FieldSet& set) {
+  std::vector<VectorField> vectors;
+  for (const auto& f : set.fields) {
+    for (const std::string_view marker : {"_x", "ux"}) {
+      const auto at = f.name.find(marker);
+      const auto after = at + marker.size();
+      if (at == std::string::npos || (after < f.name.size() && f.name[after] != '_')) continue;
+      std::string partner = f.name, name = f.name;
+      partner[at + 1] = 'y';
+      name.erase(marker == "_x" ? at : at + 1, marker == "_x" ? 2 : 1);
+      if (const Field* y = set.find(partner)) vectors.push_back({name, &f, y});
+      break;
+    }
+  }
+  return vectors;
+}
+
 std::string xdmf_text(const std::string& h5_name, const FieldSet& set) {
   const auto& g = set.grid;
   auto item = [&](const std::string& dims, const std::string& dataset) {
@@ -149,6 +186,9 @@ std::string xdmf_text(const std::string& h5_name, const FieldSet& set) {
                           name, item(dims, "/fields/" + name));
     }
   }
+  for (const auto& v : vector_fields(set))
+    text += fmt::format("   <Attribute Name=\"{}\" AttributeType=\"Vector\" Center=\"Cell\">\n    {}\n   </Attribute>\n",
+                        v.name, item(dims + " 3", "/vectors/" + v.name));
   return text + "  </Grid>\n </Domain>\n</Xdmf>\n";
 }
 
@@ -264,6 +304,14 @@ void write_field_file(const fs::path& path, const FieldSet& set) {
         write_string_attribute(d, "unit", f.unit);
       }
       if (!f.error.empty()) write_dataset(fields, f.name + "_err", f.error, dims);
+    }
+    if (const auto vectors = vector_fields(set); !vectors.empty()) {
+      Handle group(H5Gcreate2(file, "vectors", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose, "create /vectors");
+      for (const auto& v : vectors) {
+        std::vector<double> xyz(3 * g.cells(), 0.0);  // ParaView's vectors have three components
+        for (std::size_t k = 0; k < g.cells(); ++k) xyz[3 * k] = v.x->value[k], xyz[3 * k + 1] = v.y->value[k];
+        write_dataset(group, v.name, xyz, {dims[0], dims[1], 3});
+      }
     }
     if (!set.series.empty()) {
       Handle series(H5Gcreate2(file, "series", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose, "create /series");

@@ -1,5 +1,4 @@
-#!/usr/bin/python3
-"""Figures for a zerog output folder: `zerog plot DIR` runs this with Debian's python3.
+"""Figures for a zerog output folder: `zerog plot DIR` runs `python3 -m zerog.plot DIR`.
 
 Looks at what the folder holds and draws what fits into DIR/plots/*.png:
   coefficients.json  ->  coefficients.png (reduced transport coefficients against alpha)
@@ -31,6 +30,8 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+
+from .outputs import FieldFile, model_label  # noqa: E402
 
 
 def save(fig, folder, name):
@@ -76,16 +77,11 @@ def plot_coefficients(folder):
 
 
 def load_fields(path):
-    import h5py
-    import numpy as np
-
-    with h5py.File(path, "r") as f:
-        grid = {k: np.array(f["grid"][k]) for k in f["grid"]}
-        fields = {k: np.array(f["fields"][k]) for k in f["fields"]}
-        units = {k: f["fields"][k].attrs.get("unit", b"") for k in f["fields"]}
-        units = {k: tex_unit(u.decode() if isinstance(u, bytes) else str(u)) for k, u in units.items()}
-        params = json.loads(f.attrs["parameters"])
-    return grid, fields, units, params
+    """(grid, values by name, units as mathtext by name, parameters) of a field file."""
+    f = FieldFile(path)
+    fields = dict((name, field.values) for name, field in f.items())
+    fields.update((name + "_err", field.error) for name, field in f.items() if field.error is not None)
+    return f.grid, fields, {name: tex_unit(field.unit) for name, field in f.items()}, f.parameters
 
 
 def tex_unit(unit):
@@ -100,16 +96,6 @@ def tex_unit(unit):
     tex = re.sub(r"\bT0\b", "T_0", tex)
     tex = re.sub(r"\b(sigma|tau|lambda)\b", r"\\\1", tex).replace("n_bar", r"\bar{n}").replace(" ", r"\,")
     return f"${tex}$"
-
-
-def model_label(summary):
-    """The continuum model and walls of a summary.json ("R13, kinetic walls"); for outputs
-    older than the label, the model's key from the case."""
-    if summary.get("model_label"):
-        return summary["model_label"]
-    settings = summary.get("parameters", {}).get("continuum", {})
-    return (f"{summary.get('model', settings.get('model', 'navier-stokes'))}, "
-            f"{summary.get('walls', settings.get('walls', 'fixed'))} walls")
 
 
 def title_of(params, summary):
@@ -552,7 +538,7 @@ def plot_threshold(folder, summary):
 
 def main():
     if len(sys.argv) not in (2, 3):
-        print("usage: zerog_plot.py DIR [PARTICLE_RUN_DIR]", file=sys.stderr)
+        print("usage: python3 -m zerog.plot DIR [PARTICLE_RUN_DIR]", file=sys.stderr)
         return 2
     folder = sys.argv[1]
     drawn = 0
