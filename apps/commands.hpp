@@ -44,6 +44,7 @@ void add_case_options(CLI::App& command, CaseOptions& options);
 struct OutputOptions {
   std::string out;
   bool overwrite = false;
+  bool extend = false;  ///< the folder's finished run is to be continued (zerog simulate --extend), not refused
 };
 void add_output_options(CLI::App& command, OutputOptions& options);
 

@@ -84,7 +84,7 @@ int prepare_output_on_rank0(const OutputOptions& options) {
   int outcome = 0;  // 0 ready, 1 a runtime failure, 2 refused
   if (rank == 0) {
     try {
-      prepare_output_folder(options.out, options.overwrite);
+      prepare_output_folder(options.out, options.overwrite || options.extend);
       claim_output_folder(options.out);
       require_writable_folder(options.out);
       if (options.overwrite) clear_previous_outputs(options.out);

@@ -62,6 +62,15 @@ for table_file, rows in (("sweep.json", "points"), ("onset.json", "points")):
                f"{table_file}: the alpha_w column differs")
         value, error = out.table.amplitude("four_cell")
         expect(len(value) == len(points), f"{table_file}: not one four_cell amplitude a point")
+if os.path.exists(os.path.join(folder, "configuration.h5")):
+    with h5py.File(os.path.join(folder, "configuration.h5"), "r") as f:
+        expect(np.array_equal(out.configuration.positions, f["positions"][()]) and
+               out.configuration.positions.shape == (out.summary["N"], 2), "the configuration's positions differ")
+        expect(out.configuration.pair_collisions == out.summary["collisions"], "the configuration is not the final state")
+if os.path.exists(os.path.join(folder, "thermo.csv")):
+    lines = open(os.path.join(folder, "thermo.csv")).read().split()
+    expect(list(out.thermo) == lines[0].split(",") and all(len(c) == len(lines) - 1 for c in out.thermo.values()),
+           "thermo.csv's columns or rows differ")
 replicas = [d for d in os.listdir(folder) if d.startswith("replica-")]
 expect(len(out.replicas) == len(replicas) and all(r.kind == "simulate" for r in out.replicas),
        f"{len(out.replicas)} replicas loaded of {len(replicas)}")

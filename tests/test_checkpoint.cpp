@@ -79,7 +79,8 @@ const Result& uninterrupted() {
 /// post-processing, if the run has fewer): the same steps and snapshots in the same order.
 struct RunState {
   explicit RunState(const Case& c, std::uint64_t stop)
-      : engine(EngineSettings::from_case(c)), sampler(grid_of(c)), interval(c.particles.sample_interval) {
+      : engine(EngineSettings::from_case(c)), sampler(grid_of(c)), interval(c.particles.sample_interval),
+        log_step(log_interval(c)) {
     progress.kinetic_energy_start = engine.kinetic_energy();
     progress.potential_energy_start = engine.potential_energy();
     for (; progress.phase < 2; ++progress.phase) {
@@ -87,7 +88,15 @@ struct RunState {
       const std::uint64_t target = progress.phase_start_collisions + phase_collisions(length, engine.size());
       while (engine.tally().pair_collisions < target) {
         if (engine.tally().pair_collisions >= stop) return;
-        if (progress.phase == 1 && engine.next_event_time() > progress.next_snapshot) {
+        if (engine.next_event_time() > progress.next_log) {  // a row of the time series, as run_simulation's
+          LogRow row;
+          row.time = progress.next_log;
+          row.phase = progress.phase;
+          row.pair_collisions = engine.tally().pair_collisions;
+          row.kinetic_energy = engine.kinetic_energy();
+          progress.log.push_back(row);
+          progress.next_log = static_cast<double>(progress.log.size()) * log_step;
+        } else if (progress.phase == 1 && engine.next_event_time() > progress.next_snapshot) {
           sampler.add(engine, progress.next_snapshot);
           progress.next_snapshot += interval;
         } else {
@@ -111,7 +120,7 @@ struct RunState {
 
   Engine engine;
   FieldSampler sampler;
-  double interval;
+  double interval, log_step;
   Progress progress;
 };
 
@@ -150,15 +159,17 @@ std::size_t find_double(const std::string& bytes, double x) {
 }
 
 /// Where the fields of a checkpoint are: the progress after the case parameters (its fields
-/// in checkpoint.hpp's order), the engine's header after it (engine.cpp, Engine::save), the
-/// sampler state at the end (fields.cpp, FieldSampler::save).
+/// in checkpoint.hpp's order, then the time series' rows of 68 bytes), the engine's header
+/// after it (engine.cpp, Engine::save), the sampler state at the end (fields.cpp,
+/// FieldSampler::save).
 struct Layout {
   Layout(const std::string& bytes, std::size_t sampler_bytes)
       : progress(kPayloadOffset + 8 + get<std::uint64_t>(bytes, kPayloadOffset)),
-        engine(progress + 60),
+        engine(progress + kFirstRow + 68 * get<std::uint64_t>(bytes, progress + kRows)),
         sampler(bytes.size() - sampler_bytes) {}
   static constexpr std::size_t kPhase = 0, kPhaseStartCollisions = 4, kPhaseStartTime = 12, kLoopSeconds = 20,
-                               kKineticStart = 28, kPotentialStart = 36, kNextSnapshot = 44, kSamplingSeconds = 52;
+                               kKineticStart = 28, kPotentialStart = 36, kNextSnapshot = 44, kSamplingSeconds = 52,
+                               kNextLog = 60, kRows = 68, kFirstRow = 76;
   static constexpr std::size_t kDisks = 8, kSide = 16, kCells = 24, kStorage = 28, kNow = 29, kOrigin = 37,
                                kAdaptedAt = 45, kRandom = 53, kEvents = 85, kPairCollisions = 93, kCrossings = 101,
                                kStale = 109, kWallHits = 117, kWallEnergy = 149, kCollisionLoss = 181,
@@ -444,6 +455,8 @@ std::vector<InvalidEdit> invalid_edits_of_checkpoint(const std::string& bytes, c
   const std::size_t P = at.progress, E = at.engine, S = at.sampler;
   std::vector<InvalidEdit> edits = {
       {P + Layout::kPhase, ints({-1, 3, 1000, p.phase == 2 ? 1 : 2})},
+      {P + Layout::kFirstRow + 68, doubles({nan, -1, 1e300})},  // the second row's time, off its schedule
+      {P + Layout::kFirstRow + 68 + 8, ints({-1, 5})},          // its phase
       {P + Layout::kPhaseStartCollisions, u64({collisions + 1, std::uint64_t{1} << 63, ~std::uint64_t{0}})},
       {P + Layout::kPhaseStartTime, doubles({nan, inf, -1, 1e300})},
       {P + Layout::kLoopSeconds, doubles({nan, -1, inf})},
@@ -451,6 +464,8 @@ std::vector<InvalidEdit> invalid_edits_of_checkpoint(const std::string& bytes, c
       {P + Layout::kPotentialStart, doubles({nan, std::nextafter(p.potential_energy_start, inf)})},
       {P + Layout::kNextSnapshot, doubles({nan, -1, p.next_snapshot + 10 * s.interval})},
       {P + Layout::kSamplingSeconds, doubles({nan, -1, 2 * p.loop_seconds + 1})},
+      {P + Layout::kNextLog, doubles({nan, -1, p.next_log + 10 * s.log_step})},
+      {P + Layout::kRows, u64({p.log.size() + 1, std::uint64_t{1} << 40, ~std::uint64_t{0}})},
       {E + Layout::kDisks, u64({static_cast<std::uint64_t>(s.engine.size()) + 1, 0, ~std::uint64_t{0}})},
       {E + Layout::kSide, doubles({nan, 120})},
       {E + Layout::kCells, ints({0, -1, 40000, 1 << 30})},

@@ -4,6 +4,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <sstream>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -255,6 +257,33 @@ TEST(Simulate, KilledRunResumesToTheSameResult) {
   EXPECT_TRUE(b["resumed"].get<bool>());
 }
 
+/// The rows of a run's thermo.csv by column name (the phase as 0 warmup, 1 sample).
+std::vector<std::map<std::string, double>> read_thermo(const fs::path& file) {
+  std::istringstream csv(read_text(file));
+  std::string line;
+  std::vector<std::string> names;
+  auto cells_of = [](const std::string& text) {
+    std::vector<std::string> cells;
+    for (std::size_t at = 0, next; at <= text.size(); at = next + 1) {
+      next = std::min(text.find(',', at), text.size());
+      cells.push_back(text.substr(at, next - at));
+    }
+    return cells;
+  };
+  std::getline(csv, line);
+  names = cells_of(line);
+  std::vector<std::map<std::string, double>> rows;
+  while (std::getline(csv, line)) {
+    const auto cells = cells_of(line);
+    if (cells.size() != names.size()) ADD_FAILURE() << "a row of " << cells.size() << " cells: " << line;
+    std::map<std::string, double> row;
+    for (std::size_t k = 0; k < std::min(cells.size(), names.size()); ++k)
+      row[names[k]] = names[k] == "phase" ? (cells[k] == "sample" ? 1.0 : 0.0) : std::stod(cells[k]);
+    rows.push_back(row);
+  }
+  return rows;
+}
+
 TEST(Simulate, NoiseOnlyRunReportsNoCellsAndPlots) {
   // alpha = alpha_w = 1: equilibrium; whatever flow is measured is noise.
   const fs::path out = fresh_folder("zerog_cli_noise");
@@ -280,6 +309,22 @@ TEST(Simulate, NoiseOnlyRunReportsNoCellsAndPlots) {
   for (const char* png : {"temperature.png", "vorticity.png", "density.png", "profiles.png"})
     EXPECT_TRUE(fs::exists(out / "plots" / png)) << png;
   EXPECT_EQ(python_load_failures(out, "simulate"), "");
+  // The time series' collision rate in equilibrium: a disk collides at the dilute Enskog
+  // frequency 2 sqrt(pi) n sigma sqrt(T/m) chi(phi), chi = (1 - 7 phi/16) / (1 - phi)^2. The
+  // tolerance: three errors of the mean over ten blocks of the sample, and 0.5 % for the
+  // walls (O(sigma/L) per side: centres are kept sigma/2 from them).
+  std::vector<double> rates;
+  for (const auto& row : read_thermo(out / "thermo.csv"))
+    if (row.at("phase") == 1) rates.push_back(row.at("collision_rate"));
+  ASSERT_GE(rates.size(), 100u);
+  std::vector<double> blocks(10, 0.0);
+  for (std::size_t k = 0; k < rates.size(); ++k) blocks[k * 10 / rates.size()] += rates[k] * 10 / rates.size();
+  double mean = 0, variance = 0;
+  for (double b : blocks) mean += b / 10;
+  for (double b : blocks) variance += (b - mean) * (b - mean) / 9;
+  const double phi = s["packing_fraction"].get<double>(), n = s["N"].get<double>() / std::pow(s["L_sigma"].get<double>(), 2);
+  const double enskog = 2 * std::sqrt(M_PI) * n * (1 - 7 * phi / 16) / ((1 - phi) * (1 - phi));
+  EXPECT_NEAR(mean / enskog, 1.0, 3 * std::sqrt(variance / 10) / enskog + 0.005) << mean << " " << enskog;
 }
 
 TEST(Basestate, WritesTheSummaryAndFields) {
@@ -752,6 +797,85 @@ TEST(Sweep, KilledSweepResumesToTheSameAggregate) {
   EXPECT_NE(r.output.find("truncated or damaged"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("the point starts again"), std::string::npos) << r.output;
   EXPECT_EQ(without_timing(read_json_file(killed / "sweep.json")), without_timing(read_json_file(whole / "sweep.json")));
+}
+
+/// A summary without what differs between two runs of the same numbers: the clock's figures
+/// and how the run came about.
+nlohmann::json without_clock(nlohmann::json s) {
+  for (const char* key : {"wall_seconds", "collisions_per_second", "events_per_second", "sampling_fraction", "resumed",
+                          "extended_from"})
+    s.erase(key);
+  return s;
+}
+
+TEST(Simulate, ExtendGoesOnExactlyAsTheLongerRunAndRefusesAnythingElse) {
+  const auto file = write_case("extend.toml", kSmallRun).string();
+  const fs::path base = fresh_folder("zerog_cli_extend");
+  for (const std::string sample : {"particles.sample=", "particles.sample_time="}) {
+    const bool by_time = sample.find("time") != std::string::npos;
+    const std::string shorter = sample + (by_time ? "1.5e5" : "600"), longer = sample + (by_time ? "3e5" : "1200");
+    const fs::path whole = base / (by_time ? "whole_time" : "whole"), extended = base / (by_time ? "extended_time" : "extended");
+    ASSERT_EQ(run("simulate --quiet " + file + " --set " + longer + " --out " + whole.string()).status, 0);
+    ASSERT_EQ(run("simulate --quiet " + file + " --set " + shorter + " --out " + extended.string()).status, 0);
+    const auto r = run("simulate --quiet " + file + " --set " + longer + " --extend --out " + extended.string());
+    ASSERT_EQ(r.status, 0) << r.output;
+    // Every number, the final state's checksum and the time series as the longer run's.
+    EXPECT_EQ(without_clock(read_summary(extended)), without_clock(read_summary(whole))) << sample;
+    EXPECT_EQ(read_summary(extended)["extended_from"]["sample"]["value"], by_time ? 1.5e5 : 600.0);
+    EXPECT_EQ(read_text(extended / "thermo.csv"), read_text(whole / "thermo.csv")) << sample;
+  }
+  const std::string extended = (base / "extended").string();
+  for (const auto& [arguments, expected] : std::vector<std::pair<std::string, std::string>>{
+           {" --set particles.sample=1200", "particles.sample = 1200: the finished run sampled 1200 already"},
+           {" --set particles.sample=2000 --set physics.alpha=0.8", "physics.alpha = 0.9 here, 0.8 requested"},
+           {" --set particles.sample_time=1e6", "extend it in the same unit"},
+           {" --set particles.sample=2000 --replicas 2", "not with --replicas 2"}}) {
+    const auto r = run("simulate --quiet " + file + arguments + " --extend --out " + extended);
+    EXPECT_EQ(r.status, 2) << arguments << r.output;
+    EXPECT_NE(r.output.find(expected), std::string::npos) << arguments << r.output;
+  }
+  auto r = run("simulate --quiet " + file + " --set particles.sample=2000 --extend --out " + (base / "none").string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("holds no finished run with its final state"), std::string::npos) << r.output;
+  r = run("simulate --quiet " + file + " --set particles.sample=2000 --out " + extended);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("or --extend (with a longer sample) to continue it"), std::string::npos) << r.output;
+  EXPECT_EQ(python_load_failures(extended, "simulate"), "");
+}
+
+TEST(Simulate, ARunStartsFromAnotherRunsConfigurationAndLogsItsBudget) {
+  const auto file = write_case("configuration.toml", kSmallRun).string();
+  const fs::path base = fresh_folder("zerog_cli_configuration");
+  const fs::path first = base / "first", second = base / "second";
+  ASSERT_EQ(run("simulate --quiet " + file + " --set particles.sample=600 --set particles.configuration_every=100 --out " +
+                first.string()).status, 0);
+  const auto a = read_summary(first);
+  int frames = 0;
+  for (const auto& f : fs::directory_iterator(first / "configurations")) frames += f.path().extension() == ".h5";
+  EXPECT_EQ(frames, a["snapshots"].get<int>() / 100);
+  // The second run's initial state is the first one's final state, exactly.
+  const std::string start = " --set particles.start_from=" + (first / "configuration.h5").string();
+  ASSERT_EQ(run("simulate --quiet " + file + start + " --set particles.warmup=0 --set particles.sample=100 --out " +
+                second.string()).status, 0);
+  const auto b = read_summary(second);
+  EXPECT_EQ(b["kinetic_energy_start"], a["kinetic_energy_end"]);
+  EXPECT_EQ(b["momentum_start"], a["momentum_end"]);
+  EXPECT_EQ(b["parameters"]["particles"]["start_from"], (first / "configuration.h5").string());
+  // The time series: the energy budget closes at every row, to round-off, and its first row
+  // is the initial state.
+  const auto rows = read_thermo(second / "thermo.csv");
+  ASSERT_GT(rows.size(), 5u);
+  EXPECT_EQ(rows[0].at("kinetic_energy"), b["kinetic_energy_start"].get<double>());
+  for (const auto& row : rows) EXPECT_LT(std::abs(row.at("energy_budget_residual")), 1e-9 * b["N"].get<double>()) << row.at("time");
+  for (const auto& [arguments, expected] : std::vector<std::pair<std::string, std::string>>{
+           {" --set particles.start_from=" + (base / "missing.h5").string(), "particles.start_from"},
+           {start + " --set physics.L_over_lambda=2.5", "a configuration of 220 disks; the case has N = "},
+           {" --set particles.start_from=" + file, "not an HDF5 file"},
+           {" --set particles.configuration_every=-1", "particles.configuration_every"}}) {
+    const auto r = run("simulate --quiet " + file + arguments + " --out " + (base / "bad").string());
+    EXPECT_EQ(r.status, 2) << arguments << r.output;
+    EXPECT_NE(r.output.find(expected), std::string::npos) << arguments << r.output;
+  }
 }
 
 TEST(Simulate, CheckpointOfAnotherCaseIsNotResumed) {

@@ -26,7 +26,8 @@ const std::vector<std::pair<std::string_view, Keys>>& schema() {
       {"walls", {"x", "y"}},
       {"particles",
        {"seed", "warmup", "sample", "warmup_time", "sample_time", "grid",
-        "checkpoint_interval", "tc_time", "cell_size", "storage", "sample_interval"}},
+        "checkpoint_interval", "tc_time", "cell_size", "storage", "sample_interval", "start_from",
+        "configuration_every", "log_interval"}},
       {"continuum", {"grid", "sonine", "model", "walls", "jump_coefficient", "slip_coefficient"}},
   };
   return sections;
@@ -421,6 +422,21 @@ Case parse_case(std::string_view text, std::string source, const std::vector<Ove
   }
   pa.sample_interval = particles.number_in("sample_interval", 0, 0, false, 1e300, false,
                                            "0 (half a mean free time) or a time in tau > 0 and <= 1e300");
+  if (auto start = particles.string("start_from")) {
+    std::error_code ec;
+    if (!start->empty() && !std::filesystem::is_regular_file(*start, ec))
+      particles.fail("start_from", "accepted \"\" (placed at random) or the path of a configuration file (configuration.h5 "
+                                   "of a zerog run); "
+                                   "no such file");
+    pa.start_from = *start;
+  }
+  if (auto every = particles.integer("configuration_every")) {
+    if (*every < 0 || *every > 1000000000)
+      particles.fail("configuration_every", "accepted 0 (the final configuration only) or K field snapshots from 1 to 1e9");
+    pa.configuration_every = static_cast<int>(*every);
+  }
+  pa.log_interval = particles.number_in("log_interval", 0, 0, false, 1e300, false,
+                                        "0 (ten mean free times) or a time in tau > 0 and <= 1e300");
 
   c.continuum.grid = continuum.grid("grid", c.continuum.grid, kMinContinuumCells,
                                     " (the wall closures reach three cells inward)");
@@ -481,6 +497,10 @@ Case parse_case(std::string_view text, std::string source, const std::vector<Ove
     c.parameters["physics"]["U_bottom"] = p.U_bottom;
     c.parameters["physics"]["U_top"] = p.U_top;
   }
+  // Likewise the particle keys of outputs, recorded where they are set.
+  if (!pa.start_from.empty()) c.parameters["particles"]["start_from"] = pa.start_from;
+  if (pa.configuration_every > 0) c.parameters["particles"]["configuration_every"] = pa.configuration_every;
+  if (pa.log_interval > 0) c.parameters["particles"]["log_interval"] = pa.log_interval;
   if (c.continuum.walls == ContinuumWalls::kinetic) {
     c.parameters["continuum"]["jump_coefficient"] = c.continuum.jump_coefficient;
     c.parameters["continuum"]["slip_coefficient"] = c.continuum.slip_coefficient;
@@ -779,6 +799,11 @@ double collision_frequency(const Case& c) {
 double sample_interval(const Case& c) {
   return c.particles.sample_interval > 0 ? c.particles.sample_interval
                                          : 0.5 * c.derived.lambda_sigma / std::sqrt(kPi * c.physics.T_wall / 2);
+}
+
+double log_interval(const Case& c) {
+  return c.particles.log_interval > 0 ? c.particles.log_interval
+                                      : 10 * c.derived.lambda_sigma / std::sqrt(kPi * c.physics.T_wall / 2);
 }
 
 double estimated_snapshots(const Case& c) { return phase_time(c, c.particles.sample) / sample_interval(c); }

@@ -323,6 +323,58 @@ void write_field_file(const fs::path& path, const FieldSet& set) {
   write_text_atomically(sidecar, xdmf_text(path.filename().string(), set));
 }
 
+void write_configuration_file(const fs::path& path, const Configuration& configuration) {
+  if (configuration.velocities.size() != configuration.positions.size() || configuration.positions.size() % 2 != 0)
+    throw InputError(fmt::format("a configuration of {} position and {} velocity values", configuration.positions.size(),
+                                 configuration.velocities.size()));
+  write_hdf5_atomically(path, [&](hid_t file) {
+    write_string_attribute(file, "schema", kConfigurationSchema);
+    write_string_attribute(file, "zerog_version", version());
+    write_string_attribute(file, "parameters", configuration.parameters.dump());
+    write_double_attribute(file, "time", configuration.time);
+    write_double_attribute(file, "pair_collisions", configuration.pair_collisions);
+    write_double_attribute(file, "N", static_cast<double>(configuration.disks()));
+    write_double_attribute(file, "L_sigma", configuration.L_sigma);
+    const std::vector<hsize_t> dims{configuration.disks(), 2};
+    write_dataset(file, "positions", configuration.positions, dims);
+    write_dataset(file, "velocities", configuration.velocities, dims);
+  });
+}
+
+Configuration read_configuration_file(const fs::path& path, std::size_t most_disks) {
+  silence_hdf5_error_stack();
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) throw InputError(fmt::format("{}: no such configuration file", path.string()));
+  if (H5Fis_hdf5(path.c_str()) <= 0) throw InputError(fmt::format("{}: not an HDF5 file", path.string()));
+  try {
+    Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose, "open " + path.string());
+    if (read_string_attribute(file, "schema") != kConfigurationSchema)
+      throw RuntimeFailure(fmt::format("not a {} file", kConfigurationSchema));
+    Configuration c;
+    c.parameters = nlohmann::json::parse(read_string_attribute(file, "parameters"), nullptr, false);
+    if (c.parameters.is_discarded()) throw RuntimeFailure("its 'parameters' attribute is not JSON");
+    auto read_double = [&](const char* name) {
+      Handle a(H5Aopen(file, name, H5P_DEFAULT), H5Aclose, std::string("open attribute ") + name);
+      double v = 0;
+      check(H5Aread(a, H5T_NATIVE_DOUBLE, &v), std::string("read attribute ") + name);
+      return v;
+    };
+    c.time = read_double("time");
+    c.pair_collisions = read_double("pair_collisions");
+    c.L_sigma = read_double("L_sigma");
+    c.positions = read_dataset(file, "positions", 0, 2 * most_disks);
+    c.velocities = read_dataset(file, "velocities", c.positions.size());
+    const bool finite = std::all_of(c.positions.begin(), c.positions.end(), [](double x) { return std::isfinite(x); }) &&
+                        std::all_of(c.velocities.begin(), c.velocities.end(), [](double x) { return std::isfinite(x); });
+    if (c.positions.size() % 2 != 0 || c.positions.empty() || !finite || !(c.L_sigma > 0) || !std::isfinite(c.time))
+      throw RuntimeFailure(fmt::format("{} position values (two a disk, finite), box side {}, time {}", c.positions.size(),
+                                       c.L_sigma, c.time));
+    return c;
+  } catch (const RuntimeFailure& e) {
+    throw InputError(fmt::format("{}: not a usable configuration ({})", path.string(), e.what()));
+  }
+}
+
 void write_table_file(const fs::path& path, const nlohmann::json& attributes,
                       const std::vector<std::pair<std::string, std::vector<double>>>& columns) {
   write_hdf5_atomically(path, [&](hid_t file) {

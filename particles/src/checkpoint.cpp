@@ -12,6 +12,7 @@
 
 #include "zerog/core/errors.hpp"
 #include "zerog/core/output.hpp"
+#include "zerog/core/run_identity.hpp"
 #include "zerog/particles/engine.hpp"
 #include "zerog/particles/fields.hpp"
 #include "binary_io.hpp"
@@ -24,8 +25,8 @@ using binary::write_raw;
 namespace {
 
 /// The kinds and format versions (6: checksummed and validated, earlier formats had none;
-/// the checkpoint 7: the walls' momentum in the engine's tally).
-constexpr char kCheckpointMagic[8] = {'Z', 'G', 'C', 'H', 'E', 'C', 'K', '7'};
+/// the checkpoint 7: the walls' momentum in the engine's tally; 8: the time series).
+constexpr char kCheckpointMagic[8] = {'Z', 'G', 'C', 'H', 'E', 'C', 'K', '8'};
 constexpr char kSamplerMagic[8] = {'Z', 'G', 'S', 'A', 'M', 'P', 'L', '6'};
 /// The case parameters of a checkpoint are a few kilobytes of JSON.
 constexpr std::uint64_t kMaxHeaderBytes = 1 << 20;
@@ -172,9 +173,18 @@ void write_progress(std::ostream& out, const Progress& p) {
   write_raw(out, static_cast<std::int32_t>(p.phase));
   write_raw(out, p.phase_start_collisions);
   for (double x : {p.phase_start_time, p.loop_seconds, p.kinetic_energy_start, p.potential_energy_start,
-                   p.next_snapshot, p.sampling_seconds})
+                   p.next_snapshot, p.sampling_seconds, p.next_log})
     write_raw(out, x);
+  write_raw(out, static_cast<std::uint64_t>(p.log.size()));
+  for (const LogRow& r : p.log) {
+    write_raw(out, r.time), write_raw(out, r.phase), write_raw(out, r.pair_collisions), write_raw(out, r.wall_collisions);
+    for (double x : {r.kinetic_energy, r.potential_energy, r.energy_in, r.energy_loss_collisions, r.energy_loss_sidewalls})
+      write_raw(out, x);
+  }
 }
+
+/// The bytes write_progress gives a row of the time series.
+constexpr std::uint64_t kLogRowBytes = 8 + 4 + 8 + 8 + 5 * 8;
 
 Progress read_progress(std::istream& in) {
   Progress p;
@@ -183,10 +193,46 @@ Progress read_progress(std::istream& in) {
   p.phase = phase;
   read_raw(in, p.phase_start_collisions);
   for (double* x : {&p.phase_start_time, &p.loop_seconds, &p.kinetic_energy_start, &p.potential_energy_start,
-                    &p.next_snapshot, &p.sampling_seconds})
+                    &p.next_snapshot, &p.sampling_seconds, &p.next_log})
     read_raw(in, *x);
+  std::uint64_t rows = 0;
+  read_raw(in, rows);
+  if (!in || rows > binary::bytes_left(in) / kLogRowBytes)  // a damaged count allocates nothing
+    throw DamagedCheckpoint(fmt::format("the progress ends early or counts {} rows of its time series", rows));
+  p.log.resize(rows);
+  for (LogRow& r : p.log) {
+    read_raw(in, r.time), read_raw(in, r.phase), read_raw(in, r.pair_collisions), read_raw(in, r.wall_collisions);
+    for (double* x : {&r.kinetic_energy, &r.potential_energy, &r.energy_in, &r.energy_loss_collisions,
+                      &r.energy_loss_sidewalls})
+      read_raw(in, *x);
+  }
   if (!in) throw DamagedCheckpoint("the progress ends early");
   return p;
+}
+
+/// DamagedCheckpoint unless the time series is one row every `step` from t = 0 up to now,
+/// phases and counters never going back, the next row due one step after the last.
+void check_log(const Progress& p, double step, const Engine& engine) {
+  const auto damaged = [](const std::string& what) { return DamagedCheckpoint("the time series " + what); };
+  const double now = engine.time();
+  constexpr double kRoundOff = 1e-9;  // of a sum of many steps
+  for (std::size_t k = 0; k < p.log.size(); ++k) {
+    const LogRow& r = p.log[k];
+    const double due = static_cast<double>(k) * step;
+    const bool finite = std::isfinite(r.kinetic_energy) && std::isfinite(r.potential_energy) &&
+                        std::isfinite(r.energy_in) && std::isfinite(r.energy_loss_collisions) &&
+                        std::isfinite(r.energy_loss_sidewalls);
+    const bool ordered = k == 0 || (r.phase >= p.log[k - 1].phase && r.pair_collisions >= p.log[k - 1].pair_collisions &&
+                                    r.wall_collisions >= p.log[k - 1].wall_collisions);
+    if (!(std::abs(r.time - due) <= kRoundOff * (1 + due)) || r.time > now * (1 + kRoundOff) || !finite || !ordered ||
+        r.phase < 0 || r.phase > 1 || r.pair_collisions > engine.tally().pair_collisions)
+      throw damaged(fmt::format("has row {} (t = {}) off its schedule (every {} tau), after the particle state (t = {}) "
+                                "or with counters going back",
+                                k, r.time, step, now));
+  }
+  const double next = static_cast<double>(p.log.size()) * step;
+  if (!(std::abs(p.next_log - next) <= kRoundOff * (1 + next)) || p.next_log < now * (1 - kRoundOff))
+    throw damaged(fmt::format("has {} rows and the next due at t = {}, not {}", p.log.size(), p.next_log, next));
 }
 
 /// DamagedCheckpoint unless the progress is where run_simulation can stand with this engine
@@ -287,8 +333,49 @@ void write_checkpoint(const fs::path& file, const nlohmann::json& parameters, co
   });
 }
 
+namespace {
+
+/// A case's parameters without its sample's length (either key), and that length.
+std::pair<nlohmann::json, nlohmann::json> without_sample(nlohmann::json parameters) {
+  parameters = resume_key(std::move(parameters));
+  nlohmann::json sample;
+  if (parameters.contains("particles") && parameters["particles"].is_object()) {
+    sample = parameters["particles"].value("sample", nlohmann::json());
+    parameters["particles"].erase("sample");
+  }
+  return {parameters, sample};
+}
+
+/// InputError unless the case `requested` extends the finished run of `found`: the same but
+/// for a longer sample in the same unit.
+void require_extension(const nlohmann::json& found, const Case& requested, const fs::path& file) {
+  const auto [found_rest, found_sample] = without_sample(found);
+  const auto [requested_rest, requested_sample] = without_sample(requested.parameters);
+  const std::string folder = file.parent_path().string();
+  if (found_rest != requested_rest) {
+    std::string differences;
+    for (const auto& d : parameter_differences(found_rest, requested_rest)) differences += "; " + d;
+    throw InputError(fmt::format("--extend: --out {} holds a run of another case ({}); --extend continues a run "
+                                 "with a longer sample only", folder, differences.substr(2)));
+  }
+  const bool same_unit = found_sample.is_object() && requested_sample.is_object() &&
+                         found_sample.value("unit", "") == requested_sample.value("unit", "");
+  const double before = same_unit ? found_sample.value("value", 0.0) : 0.0;
+  const double after = same_unit ? requested_sample.value("value", 0.0) : 0.0;
+  const std::string key = requested.particles.sample.unit == RunLength::Unit::time ? "particles.sample_time"
+                                                                                   : "particles.sample";
+  if (!same_unit)
+    throw InputError(fmt::format("--extend: {} = {}: the finished run's sample was set as {}; extend it in the same "
+                                 "unit", key, requested.particles.sample.value, found_sample.dump()));
+  if (!(after > before))
+    throw InputError(fmt::format("--extend: {} = {}: the finished run sampled {:g} already; accepted a longer "
+                                 "sample (--set {}=...)", key, after, before, key));
+}
+
+}  // namespace
+
 Progress read_checkpoint(const fs::path& file, const Case& c, double interval, Engine& engine,
-                         FieldSampler& sampler) {
+                         FieldSampler& sampler, CheckpointUse use) {
   std::ifstream in = open_sealed(file, kCheckpointMagic, "checkpoint");
   try {
     std::uint64_t size = 0;
@@ -299,7 +386,8 @@ Progress read_checkpoint(const fs::path& file, const Case& c, double interval, E
     in.read(header.data(), static_cast<std::streamsize>(size));
     const auto parameters = nlohmann::json::parse(header, nullptr, false);
     if (parameters.is_discarded()) throw DamagedCheckpoint("its case parameters are not JSON");
-    if (resume_key(parameters) != resume_key(c.parameters))
+    if (use == CheckpointUse::extend) require_extension(parameters, c, file);
+    else if (resume_key(parameters) != resume_key(c.parameters))
       throw InputError(fmt::format("--out {}: holds a checkpoint of a different case; use another folder or "
                                    "--overwrite to start afresh", file.parent_path().string()));
     Progress start;
@@ -310,6 +398,9 @@ Progress read_checkpoint(const fs::path& file, const Case& c, double interval, E
     sampler.load(in, engine.size());
     require_end(in);
     check_progress(progress, c, interval, start, engine, sampler);
+    check_log(progress, log_interval(c), engine);
+    if (use == CheckpointUse::extend && progress.phase != 1)
+      throw DamagedCheckpoint(fmt::format("a final state in phase {}, not at the end of the sample", progress.phase));
     return progress;
   } catch (const DamagedCheckpoint& e) {
     throw damaged_file(file, "checkpoint", e.what());

@@ -11,6 +11,7 @@
 #include <fmt/format.h>
 
 #include "zerog/core/errors.hpp"
+#include "zerog/core/field_file.hpp"
 #include "binary_io.hpp"
 #include "cell_cost.hpp"
 
@@ -194,6 +195,19 @@ EngineSettings EngineSettings::from_case(const Case& c) {
               : c.particles.storage == "lists" ? CellStorage::lists
                                                : CellStorage::automatic;
   s.seed = c.particles.seed;
+  if (!c.particles.start_from.empty()) {
+    const Configuration start = read_configuration_file(c.particles.start_from, kMaxDisks);
+    const std::string key = fmt::format("particles.start_from = \"{}\"", c.particles.start_from);
+    if (static_cast<std::int64_t>(start.disks()) != s.N)
+      throw InputError(fmt::format("{}: a configuration of {} disks; the case has N = {}", key, start.disks(), s.N));
+    if (std::abs(start.L_sigma - s.L) > 1e-12 * s.L)
+      throw InputError(fmt::format("{}: a configuration in a box of side {:.17g} sigma; the case's is {:.17g}", key,
+                                   start.L_sigma, s.L));
+    for (std::size_t i = 0; i < start.disks(); ++i) {
+      s.start_positions.push_back({start.positions[2 * i], start.positions[2 * i + 1]});
+      s.start_velocities.push_back({start.velocities[2 * i], start.velocities[2 * i + 1]});
+    }
+  }
   return s;
 }
 
@@ -474,17 +488,21 @@ void Engine::place_disks() {
     low[a] = walled ? 0.5 : 0.0;
     span[a] = walled ? L - 1.0 : L;
   }
-  auto fits = [&](const Vec& r) {
+  auto fits = [&](const Vec& r, double least_distance) {
     bool free = true;
     for_each_neighbour_cell(cell_of(r), [&](std::int32_t index, const Vec&) {
       for_each_disk_in(index, [&](std::int32_t j) {
         Vec other;
         for (int a = 0; a < kDim; ++a) other[a] = state(j)[kFieldR + a];
-        if (norm2(separation(r, other)) < 1.0 + 1e-9) free = false;
+        if (norm2(separation(r, other)) < least_distance * least_distance) free = false;
       });
     });
     return free;
   };
+  if (!settings_.start_positions.empty()) {
+    place_given_disks(low, span, [&](const Vec& r) { return fits(r, 1.0 - kLoadOverlap); });
+    return;
+  }
   // Random sequential insertion; a square lattice with shuffled sites where it jams.
   // Velocities are drawn afterwards, so the cells hold zeros until then.
   const auto n = static_cast<std::int32_t>(disks_.size());
@@ -494,7 +512,7 @@ void Engine::place_disks() {
   for (; placed < n && attempts < budget; ++attempts) {
     Vec r;
     for (int a = 0; a < kDim; ++a) r[a] = low[a] + span[a] * random_.uniform();
-    if (!fits(r)) continue;
+    if (!fits(r, 1.0 + 1e-9)) continue;
     position[placed] = r;
     insert(placed, cell_of(r), r, Vec{}, 0.0);
     ++placed;
@@ -532,6 +550,33 @@ void Engine::place_disks() {
   const double scale = sum_v2 > 0 ? std::sqrt(kDim * n * settings_.T_initial / sum_v2) : 1.0;
   set_grid({cells_, storage_});
   for (std::int32_t i = 0; i < n; ++i) insert(i, cell_of(position[i]), position[i], velocity[i] * scale, 0.0);
+}
+
+void Engine::place_given_disks(const std::array<double, kDim>& low, const std::array<double, kDim>& span,
+                               const std::function<bool(const Vec&)>& fits) {
+  const auto n = static_cast<std::int32_t>(disks_.size());
+  const auto& r0 = settings_.start_positions;
+  const auto& v0 = settings_.start_velocities;
+  if (r0.size() != disks_.size() || v0.size() != disks_.size())
+    throw InputError(fmt::format("particles.start_from: {} positions and {} velocities for {} disks", r0.size(),
+                                 v0.size(), disks_.size()));
+  const double tolerance = kLoadTolerancePerSide * settings_.L;
+  for (std::int32_t i = 0; i < n; ++i) {
+    Vec r = r0[i];
+    for (int a = 0; a < kDim; ++a) {  // round-off past a wall's contact is put back on it
+      if (!(r[a] >= low[a] - tolerance && r[a] <= low[a] + span[a] + tolerance) ||
+          !std::isfinite(v0[i][a]) || std::abs(v0[i][a]) > 1e150)
+        throw InputError(fmt::format("particles.start_from: disk {} at ({:.17g}, {:.17g}) with velocity ({:.6g}, {:.6g}) "
+                                     "is not in the case's box (its centres from {} to {} sigma) or not moving finitely",
+                                     i, r0[i][0], r0[i][1], v0[i][0], v0[i][1], low[a], low[a] + span[a]));
+      r[a] = std::clamp(r[a], low[a], settings_.walls[a] == WallKind::periodic ? std::nextafter(low[a] + span[a], 0.0)
+                                                                                 : low[a] + span[a]);
+    }
+    if (!fits(r))
+      throw InputError(fmt::format("particles.start_from: disk {} overlaps another by more than {:g} sigma", i,
+                                   kLoadOverlap));
+    insert(i, cell_of(r), r, v0[i], 0.0);
+  }
 }
 
 Engine::Grid Engine::grid_for_cost(int fewest, int most, bool keep_unless_gain) const {

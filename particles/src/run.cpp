@@ -65,6 +65,63 @@ FieldGrid field_grid(const Case& c) {
 }
 
 constexpr const char* kSamplerFile = "sampler.bin";
+constexpr const char* kFinalStateFile = "final_state.bin";
+
+/// The disks' positions and velocities at time t (no event between the last one and t).
+Configuration configuration_at(const Engine& e, double t, const nlohmann::json& parameters) {
+  Configuration c;
+  c.parameters = parameters;
+  c.time = t;
+  c.pair_collisions = static_cast<double>(e.tally().pair_collisions);
+  c.L_sigma = e.settings().L;
+  for (std::int64_t i = 0; i < e.size(); ++i) {
+    const Vec r = e.position_at(i, t), v = e.velocity_at(i, t);
+    c.positions.insert(c.positions.end(), {r[0], r[1]});
+    c.velocities.insert(c.velocities.end(), {v[0], v[1]});
+  }
+  return c;
+}
+
+/// The row of the time series at time t, from the exact tallies and the state at t.
+LogRow log_row(const Engine& e, double t, int phase) {
+  const Tally& tally = e.tally();
+  LogRow row;
+  row.time = t;
+  row.phase = phase;
+  row.pair_collisions = tally.pair_collisions;
+  for (int w = 0; w < 4; ++w) row.wall_collisions += tally.wall_collisions[w], row.energy_in += tally.wall_energy_in[w];
+  for (std::int64_t i = 0; i < e.size(); ++i) {
+    row.kinetic_energy += 0.5 * norm2(e.velocity_at(i, t));
+    row.potential_energy += e.settings().gravity * e.position_at(i, t)[1];
+  }
+  row.energy_loss_collisions = tally.energy_loss_collisions;
+  row.energy_loss_sidewalls = tally.energy_loss_sidewalls;
+  return row;
+}
+
+/// thermo.csv: per row the time, phase, cumulative counts, the kinetic energy and kinetic
+/// temperature, and over the interval since the row before the collision rate (pair
+/// collisions a disk and tau) and the energy the walls gave and the losses took; the
+/// energy budget's residual (in - losses - change since the start) is cumulative.
+std::string thermo_csv(const Progress& p, std::int64_t disks) {
+  std::string text = "time,phase,pair_collisions,wall_collisions,kinetic_energy,temperature,collision_rate,"
+                     "energy_in,energy_loss_collisions,energy_loss_sidewalls,energy_budget_residual\n";
+  const double N = static_cast<double>(disks);
+  for (std::size_t k = 0; k < p.log.size(); ++k) {
+    const LogRow& r = p.log[k];
+    const LogRow before = k > 0 ? p.log[k - 1] : r;
+    const double dt = r.time - before.time;
+    const double residual = (r.kinetic_energy + r.potential_energy - p.kinetic_energy_start - p.potential_energy_start) -
+                            (r.energy_in - r.energy_loss_collisions - r.energy_loss_sidewalls);
+    text += fmt::format("{:.17g},{},{},{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.6g}\n", r.time,
+                        r.phase == 0 ? "warmup" : "sample", r.pair_collisions, r.wall_collisions, r.kinetic_energy,
+                        r.kinetic_energy / (0.5 * kDim * N),
+                        dt > 0 ? 2.0 * static_cast<double>(r.pair_collisions - before.pair_collisions) / (N * dt) : 0.0,
+                        r.energy_in - before.energy_in, r.energy_loss_collisions - before.energy_loss_collisions,
+                        r.energy_loss_sidewalls - before.energy_loss_sidewalls, residual);
+  }
+  return text;
+}
 
 /// What the fields add to summary.json.
 nlohmann::json field_summary(const FieldResult& fields, double lambda) {
@@ -92,29 +149,49 @@ void warn_about(const FieldResult& fields, const char* warmup_key, const char* s
 
 nlohmann::json run_simulation(const Case& c, const RunOptions& options) {
   using Clock = std::chrono::steady_clock;
-  const fs::path checkpoint = options.out / "checkpoint.bin";
-  prepare_output_folder(options.out, options.overwrite);
+  const fs::path checkpoint = options.out / "checkpoint.bin", final_state = options.out / kFinalStateFile;
+  prepare_output_folder(options.out, options.overwrite || options.extend);
   Engine engine(EngineSettings::from_case(c));
   FieldSampler sampler(field_grid(c));
-  const double interval = sample_interval(c);
-  const Vec momentum_start = engine.momentum();  // the initial state is the seed's, resumed or not
+  const double interval = sample_interval(c), log_step = log_interval(c);
+  const Vec momentum_start = engine.momentum();  // the initial state is the case's, resumed or not
   Progress progress;
   progress.kinetic_energy_start = engine.kinetic_energy();
   progress.potential_energy_start = engine.potential_energy();
   bool resumed = false;
+  nlohmann::json extended_from;
+  if (options.extend) {
+    std::error_code ec;
+    if (!fs::exists(options.out / "summary.json", ec) || !fs::exists(final_state, ec))
+      throw InputError(fmt::format("--extend: --out {} holds no finished run with its final state ({}); run it "
+                                   "without --extend first", options.out.string(), kFinalStateFile));
+    extended_from = read_json(options.out / "summary.json")["parameters"]["particles"]["sample"];
+  }
   if (fs::exists(checkpoint) && !options.overwrite) {
     progress = read_checkpoint(checkpoint, c, interval, engine, sampler);
     resumed = true;
     fmt::print(stderr, "zerog simulate: resuming {} at {} collisions, t = {:.6g} tau\n",
                phase_name(progress.phase), engine.tally().pair_collisions, engine.time());
+  } else if (options.extend) {
+    progress = read_checkpoint(final_state, c, interval, engine, sampler, CheckpointUse::extend);
+    resumed = true;
+    if (options.progress)
+      fmt::print(stderr, "zerog simulate: extending the sample from t = {:.6g} tau, {} collisions, {} snapshots\n",
+                 engine.time(), engine.tally().pair_collisions, sampler.snapshots());
   }
+  if (c.particles.configuration_every > 0) fs::create_directories(options.out / "configurations");
+  const auto write_time_series = [&] { write_text_atomically(options.out / "thermo.csv", thermo_csv(progress, engine.size())); };
+  const auto save_checkpoint = [&] {
+    write_time_series();
+    write_checkpoint(checkpoint, c.parameters, progress, engine, sampler);
+  };
 
   const SignalGuard signals;
   // On a signal: a checkpoint that the same command resumes from (in the post-processing,
   // one of phase 2 that resumes straight to it), and the message onset and sweep look for.
   const auto stop_on_signal = [&] {
     if (g_signal == 0) return;
-    write_checkpoint(checkpoint, c.parameters, progress, engine, sampler);
+    save_checkpoint();
     throw RuntimeFailure(fmt::format("interrupted by signal {} {} at {} collisions; checkpoint written to {}: run the "
                                      "same command to resume", static_cast<int>(g_signal),
                                      progress.phase == 2 ? "in the post-processing" : "in the event loop",
@@ -128,17 +205,26 @@ nlohmann::json run_simulation(const Case& c, const RunOptions& options) {
     const bool by_time = length.unit == RunLength::Unit::time;
     const auto target_collisions = progress.phase_start_collisions + phase_collisions(length, engine.size());
     const double target_time = progress.phase_start_time + length.value;
+    const bool sampling = progress.phase == 1;
+    // A phase in time ends with the snapshots and rows due before its end taken.
     auto finished = [&] {
-      return by_time ? engine.next_event_time() > target_time
+      return by_time ? engine.next_event_time() > target_time && progress.next_log > target_time &&
+                           !(sampling && progress.next_snapshot <= target_time)
                      : engine.tally().pair_collisions >= target_collisions;
     };
-    const bool sampling = progress.phase == 1;
     while (!finished()) {
       const auto chunk_start = Clock::now();
       for (int k = 0; k < 4096 && !finished(); ++k) {
-        if (sampling && engine.next_event_time() > progress.next_snapshot) {
+        if (engine.next_event_time() > progress.next_log) {
+          progress.log.push_back(log_row(engine, progress.next_log, progress.phase));
+          progress.next_log = static_cast<double>(progress.log.size()) * log_step;
+        } else if (sampling && engine.next_event_time() > progress.next_snapshot) {
           const auto snapshot_start = Clock::now();
           sampler.add(engine, progress.next_snapshot);
+          const int every = c.particles.configuration_every;
+          if (every > 0 && sampler.snapshots() % every == 0)
+            write_configuration_file(options.out / "configurations" / fmt::format("frame-{:07d}.h5", sampler.snapshots()),
+                                     configuration_at(engine, progress.next_snapshot, c.parameters));
           progress.next_snapshot += interval;
           progress.sampling_seconds += std::chrono::duration<double>(Clock::now() - snapshot_start).count();
         } else {
@@ -150,7 +236,7 @@ nlohmann::json run_simulation(const Case& c, const RunOptions& options) {
       stop_on_signal();
       if (c.particles.checkpoint_interval > 0 &&
           std::chrono::duration<double>(now - last_checkpoint).count() >= c.particles.checkpoint_interval) {
-        write_checkpoint(checkpoint, c.parameters, progress, engine, sampler);
+        save_checkpoint();
         last_checkpoint = Clock::now();
       }
       if (options.progress && std::chrono::duration<double>(now - run_start).count() > 3.0 &&
@@ -166,6 +252,10 @@ nlohmann::json run_simulation(const Case& c, const RunOptions& options) {
         last_report = now;
       }
     }
+    // Where --extend picks the sample up again: before the state is brought to the phase's
+    // end, so that the extended run goes on exactly as a run with the longer sample would.
+    if (progress.phase == 1 && options.keep_final_state)
+      write_checkpoint(final_state, c.parameters, progress, engine, sampler);
     if (by_time) engine.advance_to(target_time);
     else engine.synchronise();
     ++progress.phase;
@@ -235,6 +325,8 @@ nlohmann::json run_simulation(const Case& c, const RunOptions& options) {
       {"state_checksum", state_checksum(engine)},
   };
   summary["sample_interval"] = interval;
+  summary["log_interval"] = log_step;
+  if (options.extend) summary["extended_from"] = {{"sample", extended_from}};
   summary["snapshots"] = sampler.snapshots();
   summary["sampling_fraction"] = progress.sampling_seconds / std::max(progress.loop_seconds, 1e-9);
   if (sampler.snapshots() >= 2 * FieldSampler::kMinBlocks) {
@@ -250,6 +342,8 @@ nlohmann::json run_simulation(const Case& c, const RunOptions& options) {
                sampler.snapshots(), 2 * FieldSampler::kMinBlocks);
   }
   if (options.keep_sampler) write_sampler_file(options.out / kSamplerFile, interval, sampler);
+  write_configuration_file(options.out / "configuration.h5", configuration_at(engine, engine.time(), c.parameters));
+  write_time_series();
   write_json_atomically(options.out / "summary.json", summary);
   std::error_code ignored;
   fs::remove(checkpoint, ignored);

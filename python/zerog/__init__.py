@@ -9,6 +9,6 @@
 
 `zerog.plot` draws the figures of `zerog plot DIR` (python3 -m zerog.plot DIR).
 """
-from .outputs import Field, FieldFile, Output, Table, load, model_label
+from .outputs import Configuration, Field, FieldFile, Output, Table, load, model_label, read_thermo
 
-__all__ = ["Field", "FieldFile", "Output", "Table", "load", "model_label"]
+__all__ = ["Configuration", "Field", "FieldFile", "Output", "Table", "load", "model_label", "read_thermo"]

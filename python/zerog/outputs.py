@@ -113,6 +113,37 @@ class Table(list):
         return np.array(values, dtype=float), np.array(errors, dtype=float)
 
 
+class Configuration:
+    """The disks' state at one time (configuration.h5 of a run, or a frame of its
+    configurations/): `positions` and `velocities` as [N][2] arrays (sigma, sqrt(T0/m)),
+    `time` (tau), `pair_collisions`, `L_sigma`, `parameters` (the case) and `path`."""
+
+    def __init__(self, path):
+        import h5py
+
+        self.path = path
+        with h5py.File(path, "r") as f:
+            attributes = {k: text(v) for k, v in f.attrs.items()}
+            if attributes.get("schema") != "zerog-configuration-1":
+                raise ValueError(f"{path}: not a zerog-configuration-1 file")
+            self.parameters = json.loads(attributes["parameters"])
+            self.time, self.pair_collisions = float(attributes["time"]), int(attributes["pair_collisions"])
+            self.L_sigma = float(attributes["L_sigma"])
+            self.positions, self.velocities = np.array(f["positions"]), np.array(f["velocities"])
+
+    def __repr__(self):
+        return f"Configuration({self.path!r}: {len(self.positions)} disks at t = {self.time:.6g} tau)"
+
+
+def read_thermo(path):
+    """A run's thermo.csv as a dict of numpy arrays by column (phase as str)."""
+    with open(path) as f:
+        names = f.readline().strip().split(",")
+        rows = [line.strip().split(",") for line in f if line.strip()]
+    return {name: (np.array([r[k] for r in rows]) if name == "phase" else np.array([float(r[k]) for r in rows]))
+            for k, name in enumerate(names)}
+
+
 def read_json(path):
     with open(path) as f:
         return json.load(f)
@@ -125,7 +156,10 @@ class Output:
     a FieldFile, or None), `files` (every field file by name), `table` (the rows of a sweep,
     onset, threshold search or sweep comparison, a Table, or None), `data` (the whole
     sweep.json, onset.json or coefficients.json), `replicas` (the replica folders of a
-    replicated run, each an Output) and `path`."""
+    replicated run, each an Output), and for a particle run `configuration` (its final
+    Configuration), `frames` (the files of configurations/, in order; read each with
+    Configuration(path)) and `thermo` (its time series, a dict of arrays), each None or
+    empty where the folder has none; and `path`."""
 
     def __init__(self, path):
         if not os.path.isdir(path):
@@ -161,6 +195,12 @@ class Output:
         replicas = sorted((d for d in os.listdir(path) if d.startswith("replica-")), key=lambda d: int(d.split("-")[1]))
         self.replicas = [Output(os.path.join(path, d)) for d in replicas
                          if os.path.exists(os.path.join(path, d, "summary.json"))]
+        final = os.path.join(path, "configuration.h5")
+        self.configuration = Configuration(final) if os.path.exists(final) else None
+        frames = os.path.join(path, "configurations")
+        self.frames = sorted(os.path.join(frames, f) for f in os.listdir(frames)) if os.path.isdir(frames) else []
+        thermo = os.path.join(path, "thermo.csv")
+        self.thermo = read_thermo(thermo) if os.path.exists(thermo) else None
 
     @property
     def model(self):

@@ -60,6 +60,9 @@ struct ParticleSettings {
   double cell_size = 0.0;               ///< neighbour-cell side in sigma (0 = the engine's cost model)
   std::string storage = "auto";         ///< how cells hold their disks: "auto", "arrays" or "lists"
   double sample_interval = 0.0;         ///< tau between field snapshots (0 = half a mean free time)
+  std::string start_from;               ///< a configuration file (zerog-configuration-1) to start from, or ""
+  int configuration_every = 0;          ///< a configuration every K field snapshots (0 = the final one only)
+  double log_interval = 0.0;            ///< tau between rows of thermo.csv (0 = ten mean free times)
 };
 
 /// How the continuum treats the walls: the wall temperature imposed on the gas and no slip
@@ -210,6 +213,10 @@ double estimated_snapshots(const Case& c);
 /// The interval between field snapshots: particles.sample_interval, or half a mean free
 /// time at T_wall, lambda / <|v|> with <|v|> = sqrt(pi T_wall / 2).
 double sample_interval(const Case& c);
+
+/// The interval between rows of a run's time series (thermo.csv): particles.log_interval,
+/// or ten mean free times at T_wall.
+double log_interval(const Case& c);
 /// Collision frequency of one disk, 2 sqrt(pi) n sigma sqrt(T/m), at the hottest thermal
 /// wall in use (T_wall without thermal walls: the gas keeps its initial temperature).
 double collision_frequency(const Case& c);

@@ -64,6 +64,26 @@ void write_field_file(const std::filesystem::path& path, const FieldSet& set);
 
 FieldSet read_field_file(const std::filesystem::path& path);
 
+/// The disks' state at one time: zerog-configuration-1, an HDF5 file with /positions and
+/// /velocities ([N][2] doubles, in sigma and sqrt(T0/m)) and the attributes schema,
+/// zerog_version, parameters (the case, JSON), time (tau), pair_collisions, N and L_sigma.
+inline constexpr const char* kConfigurationSchema = "zerog-configuration-1";
+struct Configuration {
+  nlohmann::json parameters = nlohmann::json::object();
+  double time = 0.0;
+  double pair_collisions = 0.0;
+  double L_sigma = 0.0;
+  std::vector<double> positions, velocities;  ///< [N][2], row-major
+  std::size_t disks() const { return positions.size() / 2; }
+};
+
+void write_configuration_file(const std::filesystem::path& path, const Configuration& configuration);
+
+/// Reads a configuration; InputError naming the file for one that is missing, not of the
+/// schema, damaged, or with values that are not finite (nothing is allocated beyond
+/// `most_disks` disks).
+Configuration read_configuration_file(const std::filesystem::path& path, std::size_t most_disks);
+
 /// A table in HDF5, one row per item: /columns/NAME (1D doubles; booleans as 0/1), and the
 /// attributes schema = "zerog-table-1", zerog_version and `attributes` (JSON), atomically.
 void write_table_file(const std::filesystem::path& path, const nlohmann::json& attributes,

@@ -18,6 +18,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <string_view>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -28,6 +29,16 @@ namespace zerog::particles {
 class Engine;
 class FieldSampler;
 
+/// One row of a run's time series (thermo.csv), at a scheduled time: the exact tallies and
+/// energies then, cumulative from the run's start.
+struct LogRow {
+  double time = 0;
+  std::int32_t phase = 0;
+  std::uint64_t pair_collisions = 0, wall_collisions = 0;
+  double kinetic_energy = 0, potential_energy = 0;
+  double energy_in = 0, energy_loss_collisions = 0, energy_loss_sidewalls = 0;
+};
+
 /// Where a run stands; saved in the checkpoint beside the engine and sampler states.
 struct Progress {
   int phase = 0;  ///< 0 warmup, 1 sample, 2 post-processing (the event loop is done)
@@ -37,7 +48,13 @@ struct Progress {
   double kinetic_energy_start = 0, potential_energy_start = 0;
   double next_snapshot = 0;     ///< absolute time of the next field snapshot (sample phase)
   double sampling_seconds = 0;  ///< wall-clock seconds spent taking snapshots
+  double next_log = 0;          ///< absolute time of the next row of the time series
+  std::vector<LogRow> log;      ///< the time series so far, one row every log_interval(case) from t = 0
 };
+
+/// What a checkpoint file is read for: to resume the run that wrote it (the same case), or
+/// to extend a finished run from its final state (the same case but for a longer sample).
+enum class CheckpointUse { resume, extend };
 
 /// The collisions a phase of `length` collisions per particle takes with `disks` disks.
 std::uint64_t phase_collisions(const RunLength& length, std::int64_t disks);
@@ -52,9 +69,10 @@ void write_checkpoint(const std::filesystem::path& file, const nlohmann::json& p
 /// Loads checkpoint `file` of case `c` (snapshots every `interval`) into `engine` and
 /// `sampler`, both fresh from the case (the engine's energies at the start are checked
 /// against the progress), and returns the progress. InputError if it is a checkpoint of
-/// another case; DamagedCheckpoint if it fails its checksum or its validation.
+/// another case (for `extend`: of a case that differs in more than a longer sample);
+/// DamagedCheckpoint if it fails its checksum or its validation.
 Progress read_checkpoint(const std::filesystem::path& file, const Case& c, double interval, Engine& engine,
-                         FieldSampler& sampler);
+                         FieldSampler& sampler, CheckpointUse use = CheckpointUse::resume);
 
 /// Writes sampler.bin (atomically): a finished run's sampler and its sample interval.
 void write_sampler_file(const std::filesystem::path& file, double interval, const FieldSampler& sampler);

@@ -29,6 +29,7 @@
 // - A calendar queue (event_queue.hpp).
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <iosfwd>
 #include <limits>
 #include <vector>
@@ -76,6 +77,9 @@ struct EngineSettings {
   double cell_size = 0;              ///< 0: chosen from the density
   CellStorage storage = CellStorage::automatic;
   std::uint64_t seed = 1;
+  /// The disks' initial positions and velocities (particles.start_from, a configuration
+  /// file), or empty: placed at random and drawn from a Maxwellian at T_initial by the seed.
+  std::vector<Vec> start_positions, start_velocities;
 
   static EngineSettings from_case(const Case& c);
 };
@@ -208,6 +212,10 @@ class Engine {
   };
 
   void place_disks();
+  /// Places the settings' start_positions and start_velocities, each checked to be in the
+  /// box (`low` + [0, `span`]) and to fit (no overlap beyond round-off).
+  void place_given_disks(const std::array<double, kDim>& low, const std::array<double, kDim>& span,
+                         const std::function<bool(const Vec&)>& fits);
   /// After load: DamagedCheckpoint unless the state is one the dynamics can reach.
   void check_loaded_state() const;
   using CellCoordinates = std::array<int, kDim>;

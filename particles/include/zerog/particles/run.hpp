@@ -1,7 +1,10 @@
 #pragma once
 // A particle run from a case: warmup, then sample; progress on stderr; checkpoints at the
 // case's interval and on SIGINT/SIGTERM (in the event loop or in the post-processing of the
-// fields); resume from the folder's checkpoint (checkpoint.hpp); summary.json.
+// fields); resume from the folder's checkpoint (checkpoint.hpp); summary.json, fields.h5,
+// the disks' final configuration (configuration.h5, and one every K snapshots in
+// configurations/ if asked), the time series thermo.csv, and optionally the final state
+// that --extend continues from.
 #include <filesystem>
 
 #include <nlohmann/json.hpp>
@@ -15,6 +18,11 @@ struct RunOptions {
   bool overwrite = false;  ///< start afresh over a finished run or a foreign checkpoint
   bool progress = true;    ///< progress lines on stderr for runs longer than a few seconds
   bool keep_sampler = false;  ///< keep the final sampler state (sampler.bin), for combining replicas
+  /// Keep the state at the end of the sample (final_state.bin: engine, sampler, progress), so
+  /// that `extend` can continue the run later.
+  bool keep_final_state = false;
+  /// Continue the finished run in `out` from its final state to the case's longer sample.
+  bool extend = false;
 };
 
 /// Runs (or resumes) the case into `options.out` and returns the summary it wrote.
