@@ -255,13 +255,14 @@ FieldSet example(int nx, int ny) {
 TEST(Messages, DamagedParametersAttributeIsADamagedFile) {
   const fs::path file = fresh_folder("damaged") / "flow.h5";
   write_field_file(file, example(3, 2));
-  {  // replace the JSON of `parameters` by text of the same length that is not JSON
+  {  // replace the JSON of `parameters` (a variable-length string) by text that is not JSON
     const hid_t h5 = H5Fopen(file.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
     ASSERT_GE(h5, 0);
     const hid_t attribute = H5Aopen(h5, "parameters", H5P_DEFAULT);
     const hid_t type = H5Aget_type(attribute);
-    std::string text(H5Tget_size(type), '{');
-    ASSERT_GE(H5Awrite(attribute, type, text.data()), 0);
+    ASSERT_GT(H5Tis_variable_str(type), 0);
+    const char* text = "{{{{{{";
+    ASSERT_GE(H5Awrite(attribute, type, &text), 0);
     H5Tclose(type), H5Aclose(attribute), H5Fclose(h5);
   }
   const auto why = refusal([&] { read_field_file(file); });

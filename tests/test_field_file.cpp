@@ -89,6 +89,33 @@ TEST(FieldFile, VelocityPairsAreVectorsForParaView) {
   EXPECT_EQ(zerog::read_field_file(folder / "fields.h5").fields.size(), set.fields.size());  // the reader skips them
 }
 
+TEST(FieldFile, FixedLengthStringsOfOtherWritersAreRead) {
+  // zerog writes variable-length strings; a file whose unit and parameters are fixed-length
+  // strings (as h5py's numpy.bytes_ or other tools write them) reads the same.
+  const auto folder = fresh_folder("fixed_strings");
+  const auto written = example();
+  zerog::write_field_file(folder / "fields.h5", written);
+  const hid_t file = H5Fopen((folder / "fields.h5").c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  ASSERT_GE(file, 0);
+  const auto replace = [](hid_t target, const char* name, const std::string& text) {
+    H5Adelete(target, name);
+    const hid_t type = H5Tcopy(H5T_C_S1);
+    H5Tset_size(type, text.size());
+    const hid_t space = H5Screate(H5S_SCALAR);
+    const hid_t attribute = H5Acreate2(target, name, type, space, H5P_DEFAULT, H5P_DEFAULT);
+    EXPECT_GE(H5Awrite(attribute, type, text.data()), 0);
+    H5Aclose(attribute), H5Sclose(space), H5Tclose(type);
+  };
+  replace(file, "parameters", written.parameters.dump());
+  const hid_t T = H5Dopen2(file, "/fields/T", H5P_DEFAULT);
+  replace(T, "unit", "T0");
+  H5Dclose(T);
+  H5Fclose(file);
+  const auto read = zerog::read_field_file(folder / "fields.h5");
+  EXPECT_EQ(read.parameters, written.parameters);
+  EXPECT_EQ(read.find("T")->unit, "T0");
+}
+
 TEST(FieldFile, GridCoordinatesInBothUnits) {
   const auto g = example().grid;
   EXPECT_EQ(g.centres(0), (std::vector<double>{5, 15, 25}));
