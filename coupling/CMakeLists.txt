@@ -3,7 +3,8 @@ add_library(zerog_coupling src/compare.cpp src/knudsen_layer.cpp src/onset.cpp s
 target_include_directories(zerog_coupling PUBLIC include)
 target_link_libraries(zerog_coupling PUBLIC zerog_core zerog_particles PRIVATE fmt::fmt tomlplusplus::tomlplusplus)
 if(ZEROG_WITH_CONTINUUM)
-  # The sweep against Navier-Stokes: base states and thresholds at the sweep's parameters.
-  target_sources(zerog_coupling PRIVATE src/sweep_comparison.cpp)
+  # The sweep against Navier-Stokes (base states and thresholds at the sweep's parameters),
+  # and a continuum model over a sweep's grid along its branches.
+  target_sources(zerog_coupling PRIVATE src/sweep_comparison.cpp src/continuum_sweep.cpp)
   target_link_libraries(zerog_coupling PUBLIC zerog_continuum)
 endif()

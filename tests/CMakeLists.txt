@@ -62,6 +62,11 @@ zerog_gtest(test_validation validation SOURCES test_validation.cpp LIBS zerog_pa
 add_test(NAME sweep_mpi COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi_sweep.sh $<TARGET_FILE:zerog>
          ${PROJECT_SOURCE_DIR}/cases/quick-sweep.toml ${CMAKE_CURRENT_BINARY_DIR}/mpi_sweep_work)
 set_tests_properties(sweep_mpi PROPERTIES LABELS integration RESOURCE_LOCK mpi PROCESSORS 2)
+if(ZEROG_WITH_CONTINUUM)
+  add_test(NAME continuum_sweep_mpi COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi_continuum_sweep.sh $<TARGET_FILE:zerog>
+           ${PROJECT_SOURCE_DIR}/cases/quick-sweep.toml ${CMAKE_CURRENT_BINARY_DIR}/mpi_continuum_sweep_work)
+  set_tests_properties(continuum_sweep_mpi PROPERTIES LABELS integration RESOURCE_LOCK mpi PROCESSORS 2)
+endif()
 add_test(NAME replicas_mpi COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi_replicas.sh $<TARGET_FILE:zerog>
          ${PROJECT_SOURCE_DIR}/cases/small-alpha0.9-alphaw0.7.toml ${CMAKE_CURRENT_BINARY_DIR}/mpi_replicas_work)
 set_tests_properties(replicas_mpi PROPERTIES LABELS integration RESOURCE_LOCK mpi PROCESSORS 2)

@@ -54,7 +54,7 @@ for name, loaded in out.files.items():
                      if c.replace("_x", "", 1) == vector or ("ux" in c and c.replace("ux", "u", 1) == vector)]
             expect(len(pairs) == 1 and all(np.array_equal(data[..., k], loaded[pairs[0][k]].values) for k in (0, 1))
                    and not data[..., 2].any(), f"{name}: vector {vector} is not (its x field, its y field, 0)")
-for table_file, rows in (("sweep.json", "points"), ("onset.json", "points")):
+for table_file, rows in (("sweep.json", "points"), ("continuum_sweep.json", "points"), ("onset.json", "points")):
     if os.path.exists(os.path.join(folder, table_file)):
         points = json.load(open(os.path.join(folder, table_file)))[rows]
         expect(out.table is not None and len(out.table) == len(points), f"{table_file}: not one row a point")

@@ -737,6 +737,93 @@ TEST(Compare, QuickSweepAgainstNavierStokesEndToEnd) {
       << refused.output;
 }
 
+TEST(ContinuumSweep, FollowsEachColumnResumesAndAgreesWithADirectSolve) {
+  const fs::path out = fresh_folder("zerog_cli_continuum_sweep");
+  const std::string command = "sweep " + std::string(CASES_DIR) + "/quick-sweep.toml --continuum --set "
+                              "continuum.walls=kinetic --set continuum.grid=[16,16] --out " + out.string();
+  auto r = run(command);
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("3 points in 2 columns"), std::string::npos) << r.output;
+  const auto sweep = read_json_file(out / "continuum_sweep.json");
+  ASSERT_EQ(sweep["points"].size(), 3u);
+  const nlohmann::json* followed = nullptr;
+  for (const auto& p : sweep["points"]) {
+    for (const char* key : {"u_max", "amplitudes", "n_cells", "T_center", "normal_stress_difference_bulk",
+                            "growth_rate", "stable", "newton_iterations", "wall_seconds", "start"})
+      EXPECT_TRUE(p.contains(key)) << key << " " << p;
+    if (p["alpha"] == 0.9 && p["alpha_w"] == 0.4) followed = &p;
+  }
+  ASSERT_NE(followed, nullptr);
+  EXPECT_EQ((*followed)["start"]["from"], "neighbour");  // from alpha_w = 1, down the column
+  // Where the steady state is unique, the branch followed is the state a direct solve finds.
+  const fs::path direct = out.parent_path() / "zerog_cli_continuum_direct";
+  fs::remove_all(direct);
+  // The point's case: the sweep's box (the base case's derived L/lambda, set as L_over_lambda).
+  const auto flow = run("flow " + std::string(CASES_DIR) + "/small-alpha0.9-alphaw0.7.toml --set physics.alpha_w=0.4 "
+                        "--set physics.L_over_lambda=" + (*followed)["L_over_lambda"].dump() + " "
+                        "--set continuum.walls=kinetic --set continuum.grid=[16,16] --set particles.warmup=500 "
+                        "--set particles.sample=6000 --quiet --out " + direct.string());
+  ASSERT_EQ(flow.status, 0) << flow.output;
+  const auto d = read_summary(direct);
+  EXPECT_NEAR((*followed)["T_center"].get<double>(), d["T_center"].get<double>(), 1e-9 * d["T_center"].get<double>());
+  EXPECT_NEAR((*followed)["u_max"].get<double>(), d["bins"]["u_max"].get<double>(), 1e-6 * d["bins"]["u_max"].get<double>());
+  // Run again: every point is kept; on another grid every point is solved again, saying why.
+  const fs::path kept = out / "points" / (*followed)["name"].get<std::string>() / "summary.json";
+  const auto kept_time = fs::last_write_time(kept);
+  r = run(command);
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(fs::last_write_time(kept), kept_time);
+  EXPECT_NE(r.output.find("finished, kept"), std::string::npos) << r.output;
+  EXPECT_EQ(read_json_file(out / "continuum_sweep.json")["points"], sweep["points"]);
+  EXPECT_EQ(python_load_failures(out, "continuum_sweep"), "");
+  std::string other = command;
+  other.replace(other.find("[16,16]"), 7, "[12,12]");
+  r = run(other);
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("solving again: it is of another case (continuum.grid"), std::string::npos) << r.output;
+}
+
+TEST(ContinuumSweep, ReportsTheCrossingTheThresholdSearchBisectsAndWhereABranchEnds) {
+  // Fixed-wall Navier-Stokes in the large box on 16^2: at alpha = 0.77 the leading growth
+  // rate turns positive between alpha_w = 1 and 0.8, where zerog threshold's bisection (an
+  // independent search, to 1e-3) puts it; at 36 lambda and alpha = 0.9 the base state ends
+  // between alpha_w = 0.8 and 0.6 (no state at 0.6 from any start).
+  const fs::path base = fresh_folder("zerog_cli_continuum_events");
+  const auto file = write_case_in("zerog_cli_continuum_events", "base.toml", kValid);
+  std::ofstream(base / "events.toml") << "case = \"base.toml\"\nL_over_lambda = [15.0, 36.0]\nalpha = [0.77, 0.9]\n"
+                                         "alpha_w = [1.0, 0.8, 0.6]\n";
+  auto r = run("sweep " + (base / "events.toml").string() + " --continuum --quiet --set continuum.grid=[16,16] --out " +
+               (base / "out").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto sweep = read_json_file(base / "out" / "continuum_sweep.json");
+  r = run("threshold " + file.string() + " --alpha 0.77 --set continuum.grid=[16,16] --quiet --out " +
+          (base / "threshold").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  const double bisected = read_summary(base / "threshold")["thresholds"][0]["alpha_w_th"].get<double>();
+  bool crossing = false, branch_end = false;
+  for (const auto& column : sweep["columns"]) {
+    const double L = column["L_over_lambda"].get<double>(), alpha = column["alpha"].get<double>();
+    for (const auto& e : column["events"]) {
+      if (L < 20 && alpha == 0.77 && e["kind"] == "crossing" && e["between"] == nlohmann::json{1.0, 0.8}) {
+        crossing = true;
+        EXPECT_EQ(e["as_alpha_w_falls"], "loses stability");
+        EXPECT_GT(bisected, 0.8);
+        EXPECT_LT(bisected, 1.0);
+        // Linear interpolation over the bracket: within a quarter of its width of the bisection.
+        EXPECT_NEAR(e["alpha_w_th"].get<double>(), bisected, 0.05) << e;
+      }
+      if (L > 20 && alpha == 0.9 && e["kind"] == "branch_end") {
+        branch_end = true;
+        EXPECT_EQ(e["from_alpha_w"], 0.8);
+        EXPECT_GT(e["last_alpha_w"].get<double>(), 0.6);
+        EXPECT_LT(e["last_alpha_w"].get<double>(), 0.8);
+      }
+    }
+  }
+  EXPECT_TRUE(crossing) << sweep["columns"];
+  EXPECT_TRUE(branch_end) << sweep["columns"];
+}
+
 TEST(Sweep, FailedPointIsRecordedReportedAndNotRerun) {
   // alpha = 0.3 without the TC model collapses within a second; the sweep goes on.
   const fs::path folder = fresh_folder("zerog_cli_sweep_failure");

@@ -39,7 +39,8 @@ void check_petsc(int code, const char* what, bool options) {
   throw RuntimeFailure(fmt::format("PETSc: {} failed: {}", what, message));
 }
 
-PetscEnvironment::PetscEnvironment(const std::vector<std::string>& options) {
+PetscEnvironment::PetscEnvironment(const std::vector<std::string>& options, Ranks ranks) {
+  if (ranks == Ranks::each_alone) PETSC_COMM_WORLD = MPI_COMM_SELF;
   std::vector<std::string> storage{"zerog"};
   storage.insert(storage.end(), options.begin(), options.end());
   std::vector<char*> argv;

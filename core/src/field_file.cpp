@@ -434,6 +434,17 @@ FieldSet read_field_file_contents(const fs::path& path) {
       f.error = read_dataset(fields, name + "_err", g.cells());
     set.fields.push_back(std::move(f));
   }
+  if (H5Lexists(file, "series", H5P_DEFAULT) > 0) {
+    Handle series(H5Gopen2(file, "series", H5P_DEFAULT), H5Gclose, "open /series");
+    hsize_t entries = 0;
+    check(H5Gget_num_objs(series, &entries), "count /series");
+    constexpr std::size_t kMostSeriesValues = std::size_t{1} << 28;  // 2 GB: a damaged size allocates nothing
+    for (hsize_t i = 0; i < entries; ++i) {
+      std::string name(static_cast<std::size_t>(H5Gget_objname_by_idx(series, i, nullptr, 0)), '\0');
+      H5Gget_objname_by_idx(series, i, name.data(), name.size() + 1);
+      set.series.emplace_back(name, read_dataset(series, name, 0, kMostSeriesValues));
+    }
+  }
   return set;
 }
 

@@ -151,7 +151,8 @@ def read_json(path):
 
 class Output:
     """What one output folder holds: `kind` (the command that wrote it: simulate, flow,
-    basestate, stability, threshold, compare, sweep, onset, coefficients), `summary` (its
+    basestate, stability, threshold, compare, sweep, continuum_sweep (zerog sweep
+    --continuum), onset, coefficients), `summary` (its
     summary.json, a dict, or None), `parameters` (the case), `fields` (the main field file,
     a FieldFile, or None), `files` (every field file by name), `table` (the rows of a sweep,
     onset, threshold search or sweep comparison, a Table, or None), `data` (the whole
@@ -169,7 +170,8 @@ class Output:
         self.summary = read_json(summary_path) if os.path.exists(summary_path) else None
         self.data, self.table, self.replicas = None, None, []
         self.kind = self.summary.get("command") if self.summary else None
-        for name, kind, rows in (("sweep.json", "sweep", "points"), ("onset.json", "onset", "points"),
+        for name, kind, rows in (("sweep.json", "sweep", "points"), ("continuum_sweep.json", "continuum_sweep", "points"),
+                                 ("onset.json", "onset", "points"),
                                  ("coefficients.json", "coefficients", None)):
             if os.path.exists(os.path.join(path, name)):
                 self.kind = self.kind or kind

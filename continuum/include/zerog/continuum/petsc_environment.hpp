@@ -8,8 +8,11 @@ namespace zerog::continuum {
 
 class PetscEnvironment {
  public:
+  /// The solvers' communicator: every rank together (one solve spread over the ranks), or
+  /// each rank alone (independent solves side by side; MPI must be initialised already).
+  enum class Ranks { together, each_alone };
   /// `options` are PETSc/SLEPc command-line options (those after `--`).
-  explicit PetscEnvironment(const std::vector<std::string>& options = {});
+  explicit PetscEnvironment(const std::vector<std::string>& options = {}, Ranks ranks = Ranks::together);
   PetscEnvironment(const PetscEnvironment&) = delete;
   PetscEnvironment& operator=(const PetscEnvironment&) = delete;
   ~PetscEnvironment();

@@ -7,7 +7,7 @@
 //   /grid/{x,y}_edges_{sigma,lambda}    cell edges
 //   /fields/NAME      [ny][nx] doubles, attribute "unit"
 //   /fields/NAME_err  its standard error, when known
-//   /series/NAME      1D doubles that are not on the grid (e.g. a spectrum), when any
+//   /series/NAME      1D doubles that are not on the grid (a spectrum, a flow's unknowns), when any
 //   /vectors/NAME     [ny][nx][3] (x, y, 0) of every pair of fields NAME_x, NAME_y (u from
 //                     u_x and u_y), for ParaView's glyphs and streamlines
 // and an XDMF sidecar (same name, .xmf) so ParaView opens it, the vectors as vectors.
