@@ -10,6 +10,7 @@
 #include "zerog/core/version.hpp"
 #include "zerog/coupling/compare.hpp"
 #include "zerog/coupling/knudsen_layer.hpp"
+#include "zerog/coupling/sweep_side_by_side.hpp"
 #ifdef ZEROG_WITH_CONTINUUM
 #include <mpi.h>
 
@@ -31,7 +32,11 @@ Action add_compare(CLI::App& app) {
       "plots/basestate_vs_particles.png (flow_vs_particles.png).\n"
       "zerog compare SWEEP_DIR: every point of a finished sweep against its base state, and the particle onset\n"
       "thresholds beside the Navier-Stokes ones (computed, or read from --continuum THRESHOLD_DIR). Writes\n"
-      "DIR/summary.json, report.md, plots/map_L<L>.png and plots/fields_vs_knudsen.png");
+      "DIR/summary.json, report.md, plots/map_L<L>.png and plots/fields_vs_knudsen.png.\n"
+      "zerog compare SWEEP_DIR CONTINUUM_SWEEP_DIR (zerog sweep --continuum of the same grid): the onset side by\n"
+      "side: per box, alpha and pattern both amplitude curves and their ratio, the particles' verdicts beside the\n"
+      "continuum's stability crossings and branch ends, the patterns that differ. Writes DIR/summary.json,\n"
+      "report.md, plots/side_by_side_<pattern>_L<L>.png and plots/curves_L<L>.png");
   struct Options {
     std::string run, base, out = "out/compare", continuum;
     std::vector<std::string> set;
@@ -40,7 +45,8 @@ Action add_compare(CLI::App& app) {
   };
   auto o = std::make_shared<Options>();
   command->add_option("run", o->run, "Particle run folder (zerog simulate), or a sweep folder (zerog sweep)")->required();
-  command->add_option("base", o->base, "Base-state or flow folder (zerog basestate, zerog flow), for a single run");
+  command->add_option("base", o->base, "Base-state or flow folder (zerog basestate, zerog flow), for a single run; a "
+                                       "continuum sweep folder (zerog sweep --continuum), for a sweep");
   command->add_option("--out", o->out, "Output folder")->default_val("out/compare");
   command->add_flag("--overwrite", o->overwrite, "Reuse an --out folder that holds a finished comparison");
   command->add_flag("--allow-mismatch", o->allow_mismatch,
@@ -89,6 +95,20 @@ Action add_compare(CLI::App& app) {
 #else
       throw InputError("zerog compare SWEEP_DIR needs the continuum solvers (built with -DZEROG_WITH_CONTINUUM=OFF)");
 #endif
+    }
+    if (fs::exists(fs::path(o->base) / "continuum_sweep.json")) {  // two sweeps of one grid, side by side
+      if (!fs::exists(fs::path(o->run) / "sweep.json"))
+        throw InputError(fmt::format("{}: not a particle sweep folder (sweep.json) to set beside the continuum sweep {}",
+                                     o->run, o->base));
+      const auto result = coupling::compare_sweep_with_continuum(o->run, o->base);
+      prepare_output_on_rank0({o->out, o->overwrite});
+      const fs::path out = o->out;
+      write_text_atomically(out / "report.md", coupling::side_by_side_report(result));
+      write_json_atomically(out / "summary.json", result);
+      if (run_plot({o->out}) != 0) throw RuntimeFailure("the comparison figures could not be drawn");
+      fmt::print("particles against {}: {} columns; report: {}\n", result["model_label"].get<std::string>(),
+                 result["columns"].size(), (out / "report.md").string());
+      return 0;
     }
     const fs::path fields = fs::path(o->run) / "fields.h5";
     const bool is_flow = fs::exists(fs::path(o->base) / "flow_bins.h5");

@@ -735,6 +735,37 @@ TEST(Compare, QuickSweepAgainstNavierStokesEndToEnd) {
   EXPECT_NE(refused.output.find("its thresholds are of another case ("), std::string::npos) << refused.output;
   EXPECT_NE(refused.output.find("continuum.walls = \"kinetic\" here, \"fixed\" requested)"), std::string::npos)
       << refused.output;
+
+  // The onset side by side: a continuum sweep of the same grid (kinetic Navier-Stokes) beside
+  // the particle sweep; one of other physics is refused, naming the key.
+  const fs::path model = fresh_folder("zerog_cli_chain_continuum"), side = fresh_folder("zerog_cli_chain_side");
+  const std::string continuum_sweep = "sweep " + std::string(CASES_DIR) + "/quick-sweep.toml --continuum --quiet "
+                                      "--set continuum.walls=kinetic --set continuum.grid=[16,16] --out ";
+  ASSERT_EQ(run(continuum_sweep + model.string()).status, 0);
+  auto side_run = run("compare " + sweep.string() + " " + model.string() + " --out " + side.string());
+  ASSERT_EQ(side_run.status, 0) << side_run.output;
+  const auto sides = read_summary(side);
+  EXPECT_EQ(sides["kind"], "sweep_side_by_side");
+  EXPECT_EQ(sides["model_label"], "Navier-Stokes, kinetic walls");
+  ASSERT_EQ(sides["columns"].size(), 2u);
+  for (const auto& curve : sides["curves"])
+    for (const auto& p : curve["points"]) {
+      ASSERT_TRUE(p["continuum"].is_number()) << p;
+      if (p["ratio"].is_number())  // only where the particles' amplitude is a flow
+        EXPECT_NEAR(p["ratio"].get<double>(), p["continuum"].get<double>() / p["particles"].get<double>(), 1e-12);
+      else
+        EXPECT_LT(std::abs(p["particles"].get<double>()), sides["significance"].get<double>() * p["particles_error"].get<double>());
+    }
+  EXPECT_NE(read_text(side / "report.md").find("## Onset per column"), std::string::npos);
+  for (const char* png : {"side_by_side_four_cell_L1.877.png", "side_by_side_eight_cell_L1.877.png", "curves_L1.877.png"})
+    EXPECT_TRUE(fs::exists(side / "plots" / png)) << png;
+  EXPECT_EQ(python_load_failures(side, "compare"), "");
+  const fs::path hotter = fresh_folder("zerog_cli_chain_hotter");
+  ASSERT_EQ(run(continuum_sweep + hotter.string() + " --set physics.T_wall=1.5").status, 0);
+  const auto mismatch = run("compare " + sweep.string() + " " + hotter.string() + " --out " + fresh_folder("zerog_cli_chain_bad").string());
+  EXPECT_EQ(mismatch.status, 2) << mismatch.output;
+  EXPECT_NE(mismatch.output.find("are not of the same physics"), std::string::npos) << mismatch.output;
+  EXPECT_NE(mismatch.output.find("physics.T_wall"), std::string::npos) << mismatch.output;
 }
 
 TEST(ContinuumSweep, FollowsEachColumnResumesAndAgreesWithADirectSolve) {

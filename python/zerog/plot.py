@@ -17,6 +17,8 @@ With a particle run folder as a second argument (zerog plot DIR --particles RUN)
                          both fitted forms (zerog onset)
   summary.json of `zerog compare SWEEP_DIR` -> the same maps with the Navier-Stokes threshold
                          line (or its absence), and fields_vs_knudsen.png
+  summary.json of `zerog compare SWEEP_DIR CONTINUUM_SWEEP_DIR` -> side_by_side_<pattern>_L<L>.png
+                         (particle map, continuum map, their ratio) and curves_L<L>.png
   stability.h5       ->  spectrum.png (eigenvalues by symmetry sector), modes.png (leading
                          modes: T' with streamlines of u', and n')
   summary.json of `zerog threshold` -> growth.png (leading growth rate along each scan),
@@ -436,6 +438,77 @@ def plot_sweep_comparison(folder, result):
     save(fig, folder, "fields_vs_knudsen.png")
 
 
+def plot_side_by_side(folder, result):
+    """zerog compare SWEEP_DIR CONTINUUM_SWEEP_DIR: per box and pattern the particle and
+    continuum amplitude maps and their ratio, with each side's onset marks; per box the
+    amplitude curves of both along alpha_w."""
+    import numpy as np
+
+    model = result["model_label"]
+    crossings = {}
+    for column in result["columns"]:
+        for e in column["continuum_crossings"]:
+            if e["as_alpha_w_falls"] == "loses stability":
+                crossings.setdefault(column["L_over_lambda"], []).append((column["alpha"], e["alpha_w_th"]))
+    for L in sorted({c["L_over_lambda"] for c in result["curves"]}):
+        box = [c for c in result["curves"] if c["L_over_lambda"] == L]
+        for pattern in sorted({c["pattern"] for c in box}):
+            entries = sorted((c for c in box if c["pattern"] == pattern), key=lambda c: c["alpha"])
+            alphas = [c["alpha"] for c in entries]
+            alpha_ws = sorted({p["alpha_w"] for c in entries for p in c["points"]})
+            grids = {k: np.full((len(alpha_ws), len(alphas)), np.nan) for k in ("particles", "continuum", "ratio")}
+            for i, c in enumerate(entries):
+                for p in c["points"]:
+                    for k in grids:
+                        if p[k] is not None:
+                            grids[k][alpha_ws.index(p["alpha_w"]), i] = p[k]
+            fig, axes = plt.subplots(1, 3, figsize=(16, 4.8), layout="constrained")
+            vmax = np.nanmax(np.abs(np.concatenate([grids["particles"].ravel(), grids["continuum"].ravel()])))
+            vmax = vmax if np.isfinite(vmax) and vmax > 0 else 1.0
+            for ax, key, title in ((axes[0], "particles", "particles"), (axes[1], "continuum", model),
+                                   (axes[2], "ratio", f"ratio {model} / particles")):
+                ratio = key == "ratio"
+                mesh = ax.pcolormesh(axis_edges(alphas), axis_edges(alpha_ws), np.ma.masked_invalid(grids[key]),
+                                     cmap=missing_grey("PuOr_r" if ratio else "RdBu_r"),
+                                     vmin=-2 if ratio else -vmax, vmax=2 if ratio else vmax)
+                fig.colorbar(mesh, ax=ax, label=("1: agree, < 0: opposite sense (grey: particles not a flow)" if ratio
+                                                 else f"A {pattern} [{tex_unit('sqrt(T0/m)')}] (grey: no result)"))
+                th = [(c["alpha"], c["power_threshold"]) for c in entries
+                      if c["verdict"] == "threshold" and c["power_threshold"]]
+                if th and key != "continuum":
+                    ax.plot([a for a, _ in th], [b["alpha_w_th"] for _, b in th], "s", color="green",
+                            label=r"particles: threshold $\alpha_w^{th}$")
+                if crossings.get(L) and key != "particles":
+                    ax.plot(*zip(*crossings[L]), "D", color="purple", mfc="none", ms=8,
+                            label=f"{model}: leading mode turns unstable")
+                ax.set_xlabel(r"$\alpha$")
+                ax.set_ylabel(r"$\alpha_w$")
+                ax.set_title(f"{title}", fontsize=9)
+                if ax.get_legend_handles_labels()[0]:
+                    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(0.0, -0.13))
+            fig.suptitle(f"L = {L:.4g} $\\lambda$: {pattern} amplitude, particles against {model}", fontsize=10)
+            save(fig, folder, f"side_by_side_{pattern}_L{L:.4g}.png")
+        patterns = sorted({c["pattern"] for c in box})
+        alphas = sorted({c["alpha"] for c in box}, reverse=True)
+        fig, axes = plt.subplots(1, len(patterns), figsize=(5.6 * len(patterns), 4.6), squeeze=False,
+                                 layout="constrained")
+        for ax, pattern in zip(axes[0], patterns):
+            for k, alpha in enumerate(alphas):
+                c = next(c for c in box if c["pattern"] == pattern and c["alpha"] == alpha)
+                x = np.array([p["alpha_w"] for p in c["points"]])
+                colour = f"C{k % 10}"
+                ax.errorbar(x, [p["particles"] for p in c["points"]], yerr=[p["particles_error"] for p in c["points"]],
+                            fmt="o", ms=3, capsize=2, color=colour, label=f"$\\alpha$ = {alpha:g}: particles ({c['verdict']})")
+                model_values = [np.nan if p["continuum"] is None else p["continuum"] for p in c["points"]]
+                ax.plot(x, model_values, "-", color=colour, label=f"$\\alpha$ = {alpha:g}: {model}")
+            ax.axhline(0, color="0.6", lw=0.8)
+            ax.set_xlabel(r"$\alpha_w$")
+            ax.set_ylabel(f"A {pattern} [{tex_unit('sqrt(T0/m)')}]")
+            ax.legend(fontsize=6, loc="upper left", bbox_to_anchor=(0.0, -0.13), ncol=2)
+        fig.suptitle(f"L = {L:.4g} $\\lambda$: amplitude curves, particles (points) and {model} (lines)", fontsize=10)
+        save(fig, folder, f"curves_L{L:.4g}.png")
+
+
 SECTOR_COLOURS = {"even-x even-y": "C0", "odd-x even-y": "C1", "even-x odd-y": "C2", "odd-x odd-y": "C3",
                   "mixed": "0.5"}
 
@@ -576,6 +649,9 @@ def main():
             drawn += 1
         if summary.get("command") == "compare" and summary.get("kind") == "sweep":
             plot_sweep_comparison(folder, summary)
+            drawn += 1
+        if summary.get("command") == "compare" and summary.get("kind") == "sweep_side_by_side":
+            plot_side_by_side(folder, summary)
             drawn += 1
     if os.path.exists(os.path.join(folder, "comparison.json")):
         with open(os.path.join(folder, "comparison.json")) as f:
