@@ -814,6 +814,32 @@ TEST(ContinuumSweep, FollowsEachColumnResumesAndAgreesWithADirectSolve) {
   EXPECT_NE(r.output.find("solving again: it is of another case (continuum.grid"), std::string::npos) << r.output;
 }
 
+TEST(ContinuumSweep, FitsEachColumnWithItsMeasuredDiscretisationError) {
+  // Kinetic Navier-Stokes in the small box on 16^2: the creep-driven flow starts at alpha_w = 1
+  // (A at 0.95 is thousands of its discretisation errors from zero), so the fits of zerog
+  // onset, with the error measured by one refinement (the column's strongest flow on 8^2),
+  // must find no threshold.
+  const fs::path base = fresh_folder("zerog_cli_continuum_fits");
+  write_case_in("zerog_cli_continuum_fits", "small.toml", read_text(std::string(CASES_DIR) + "/small-alpha0.9-alphaw0.7.toml"));
+  std::ofstream(base / "column.toml") << "case = \"small.toml\"\nalpha = [0.9]\nalpha_w = [1.0, 0.95, 0.9, 0.85, 0.8, 0.7]\n";
+  const auto r = run("sweep " + (base / "column.toml").string() + " --continuum --quiet --set continuum.walls=kinetic "
+                     "--set continuum.grid=[16,16] --out " + (base / "out").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto sweep = read_json_file(base / "out" / "continuum_sweep.json");
+  bool fitted = false;
+  for (const auto& column : sweep["columns"]) {
+    if (column["alpha"] != 0.9) continue;
+    ASSERT_TRUE(fs::exists(base / "out" / "columns" / "L1.87733_alpha0.9.json"));
+    for (const auto& fit : column["fits"]) {
+      EXPECT_GT(fit["relative_error"].get<double>(), 0.0) << fit;
+      EXPECT_LT(fit["relative_error"].get<double>(), 0.2) << fit;
+      EXPECT_EQ(fit["verdict"], "no threshold") << fit["reason"];
+      fitted = true;
+    }
+  }
+  EXPECT_TRUE(fitted) << sweep["columns"];
+}
+
 TEST(ContinuumSweep, ReportsTheCrossingTheThresholdSearchBisectsAndWhereABranchEnds) {
   // Fixed-wall Navier-Stokes in the large box on 16^2: at alpha = 0.77 the leading growth
   // rate turns positive between alpha_w = 1 and 0.8, where zerog threshold's bisection (an

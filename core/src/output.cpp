@@ -121,8 +121,9 @@ void require_writable_folder(const fs::path& folder) {
 }
 
 void clear_previous_outputs(const fs::path& folder) {
-  static constexpr std::array<std::string_view, 24> kFiles{
+  static constexpr std::array<std::string_view, 26> kFiles{
       "summary.json",  "fields.h5",      "checkpoint.bin", "sampler.bin",        "failed.json",
+      "continuum_sweep.json", "columns",
       "final_state.bin", "configuration.h5", "configurations", "thermo.csv",
       "onset.json",    "onset.md",       "sweep.json",     "sweep.h5",           "flow.h5",
       "flow_bins.h5",  "basestate.h5",   "basestate_bins.h5", "stability.h5",    "report.md",

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <functional>
 #include <cmath>
 #include <map>
 #include <optional>
@@ -14,6 +15,7 @@
 #include "zerog/core/errors.hpp"
 #include "zerog/core/output.hpp"
 #include "zerog/core/run_identity.hpp"
+#include "zerog/coupling/onset.hpp"
 
 namespace zerog::coupling {
 namespace fs = std::filesystem;
@@ -89,6 +91,9 @@ std::vector<double> state_of(const fs::path& folder, const continuum::FlowGrid& 
   throw RuntimeFailure(fmt::format("{}/flow.h5 holds no unknowns of this grid", folder.string()));
 }
 
+/// An amplitude's error floor in the fits (sqrt(T0/m)): round-off of a state at rest.
+constexpr double kAmplitudeRoundOff = 1e-9;
+
 /// The smallest step in alpha_w the branch is followed with before it is said to end.
 constexpr double kLeastStep = 1e-3;
 
@@ -121,6 +126,83 @@ std::optional<continuum::FlowSolution> follow_branch(const SweepPlan& plan, cons
       }
     }
   }
+}
+
+/// The file of a column's grid refinement (out/columns/NAME.json).
+fs::path refinement_file(const fs::path& out, const Column& column) {
+  return out / "columns" / fmt::format("L{:g}_alpha{:g}.json", column.L_over_lambda, column.alpha);
+}
+
+/// The discretisation error of a column's amplitudes, measured once: its strongest flow
+/// solved again on the grid of half the cells (from the fine state), both grids' amplitudes
+/// on the particle bins. Kept in refinement_file; nothing where the column has no flow or
+/// the coarse grid is below the model's least.
+void refine_column(const SweepPlan& plan, const Column& column, const fs::path& out, int nev,
+                   const std::function<void(const std::string&)>& say) {
+  const fs::path file = refinement_file(out, column);
+  std::error_code ec;
+  const SweepPoint* strongest = nullptr;
+  double largest = 0;
+  nlohmann::json fine;
+  for (const auto& point : column.points) {
+    std::string stale;
+    const auto s = finished_point(out / "points" / point.name, point_case(plan, point), nev, stale);
+    if (!s) continue;
+    for (const auto& a : (*s)["bins"]["amplitudes"])
+      if (a["value"].is_number() && std::abs(a["value"].get<double>()) > largest)
+        largest = std::abs(a["value"].get<double>()), strongest = &point, fine = *s;
+  }
+  if (!strongest || largest <= 1e-9) return;
+  const Case c = point_case(plan, *strongest);
+  if (fs::exists(file, ec)) {
+    try {
+      const auto kept = read_json(file);
+      if (kept["parameters"] == c.parameters) return;
+    } catch (const InputError&) {
+    }
+  }
+  Case coarse = c;
+  coarse.continuum.grid = {c.continuum.grid[0] / 2, c.continuum.grid[1] / 2};
+  coarse.parameters["continuum"]["grid"] = coarse.continuum.grid;
+  const auto problem = continuum::FlowProblem::from_case(coarse);
+  const int least = problem.info().least_cells_between_walls;
+  if (coarse.continuum.grid[0] < least || coarse.continuum.grid[1] < least) return;
+  const auto grid = problem.grid(coarse.continuum.grid);
+  const auto start = continuum::flow_start_from_folder(grid, (out / "points" / strongest->name).string());
+  nlohmann::json record = {{"parameters", c.parameters}, {"point", strongest->name}, {"alpha_w", strongest->alpha_w},
+                           {"fine_grid", c.continuum.grid}, {"coarse_grid", coarse.continuum.grid},
+                           {"fine", fine["bins"]["amplitudes"]}};
+  try {
+    const auto solution = continuum::solve_flow(problem, coarse, grid, &start);
+    const FieldGrid bins{c.particles.grid[0], c.particles.grid[1], c.derived.L_sigma, c.derived.L_sigma,
+                         c.derived.lambda_sigma};
+    const auto d = continuum::flow_diagnostics(continuum::flow_on_bins(continuum::flow_fields(problem, coarse, grid, solution.q), bins));
+    record["coarse"] = amplitudes_json(d.amplitudes);
+  } catch (const RuntimeFailure& e) {
+    record["coarse"] = nullptr, record["failure"] = e.what();
+  }
+  fs::create_directories(file.parent_path());
+  write_json_atomically(file, record);
+  say(fmt::format("column L = {:g}, alpha = {:g}: grid refinement at alpha_w = {:g} ({}x{} against {}x{})",
+                  column.L_over_lambda, column.alpha, strongest->alpha_w, c.continuum.grid[0], c.continuum.grid[1],
+                  coarse.continuum.grid[0], coarse.continuum.grid[1]));
+}
+
+/// Per pattern the relative discretisation error of the column's amplitudes from its grid
+/// refinement: |A_fine - A_coarse| / (3 |A_fine|), the error of the fine grid for a
+/// second-order method (Richardson); nothing where the column has no refinement.
+std::map<std::string, double> relative_errors(const fs::path& file) {
+  std::map<std::string, double> errors;
+  std::error_code ec;
+  if (!fs::exists(file, ec)) return errors;
+  const auto r = read_json(file);
+  if (!r["coarse"].is_array()) return errors;
+  for (const auto& f : r["fine"])
+    for (const auto& c : r["coarse"])
+      if (f["name"] == c["name"] && f["value"].is_number() && c["value"].is_number() && f["value"].get<double>() != 0)
+        errors[f["name"]] = std::abs(f["value"].get<double>() - c["value"].get<double>()) /
+                            (3 * std::abs(f["value"].get<double>()));
+  return errors;
 }
 
 nlohmann::json leading_json(const continuum::Spectrum& s) {
@@ -219,6 +301,7 @@ void run_continuum_columns(const SweepPlan& plan, const fs::path& out, int rank,
                       solution->newton_iterations, summary["bins"]["u_max"].get<double>(),
                       summary["stability"]["verdict"].get<std::string>(), summary["point_seconds"].get<double>()));
     }
+    refine_column(plan, column, out, options.nev, say);
   }
 }
 
@@ -282,7 +365,34 @@ nlohmann::json aggregate_continuum_sweep(const SweepPlan& plan, const fs::path& 
       }
       points.push_back(row);
     }
-    columns.push_back({{"L_over_lambda", column.L_over_lambda}, {"alpha", column.alpha}, {"events", events}});
+    // The fits of zerog onset along the column, with the discretisation error as the error bar.
+    nlohmann::json fits = nlohmann::json::array();
+    const auto errors = relative_errors(refinement_file(out, column));
+    for (const auto& pattern : flow_patterns()) {
+      AmplitudeData curve;
+      const auto relative = errors.find(pattern.name);
+      for (const auto& row : points)
+        if (row["L_over_lambda"] == column.L_over_lambda && row["alpha"] == column.alpha && row.contains("amplitudes"))
+          for (const auto& a : row["amplitudes"])
+            if (a["name"] == pattern.name && a["value"].is_number() && relative != errors.end()) {
+              curve.alpha_w.push_back(row["alpha_w"]);
+              curve.value.push_back(a["value"]);
+              curve.error.push_back(relative->second * std::abs(a["value"].get<double>()) + kAmplitudeRoundOff);
+            }
+      if (relative == errors.end()) {
+        fits.push_back({{"pattern", pattern.name}, {"verdict", "undecided"},
+                        {"reason", "no grid refinement: the column has no flow, or its coarse solve failed"}});
+        continue;
+      }
+      std::reverse(curve.alpha_w.begin(), curve.alpha_w.end());  // increasing alpha_w, as the particle curves
+      std::reverse(curve.value.begin(), curve.value.end());
+      std::reverse(curve.error.begin(), curve.error.end());
+      auto fit = fit_amplitude_curve(curve, plan.fit_min);
+      fit.update({{"pattern", pattern.name}, {"relative_error", relative->second}});
+      fits.push_back(fit);
+    }
+    columns.push_back({{"L_over_lambda", column.L_over_lambda}, {"alpha", column.alpha}, {"events", events},
+                       {"fits", fits}});
   }
   return {{"command", "sweep"}, {"kind", "continuum"}, {"model_label", model_label}, {"nev", nev},
           {"points", points}, {"columns", columns}};

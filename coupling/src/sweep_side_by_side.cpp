@@ -127,6 +127,9 @@ nlohmann::json compare_sweep_with_continuum(const fs::path& sweep_dir, const fs:
       if (close(c["L_over_lambda"], L) && close(c["alpha"], alpha)) particle_verdicts[c["pattern"].get<std::string>()] = c["verdict"];
     for (const auto& t : sweep["thresholds"])
       if (close(t["L_over_lambda"], L) && close(t["alpha"], alpha)) cell_threshold = t["alpha_w_th"];
+    nlohmann::json continuum_verdicts = nlohmann::json::object();
+    for (const auto& fit : column.value("fits", nlohmann::json::array()))
+      continuum_verdicts[fit["pattern"].get<std::string>()] = fit["verdict"];
     nlohmann::json crossings = nlohmann::json::array(), branch_ends = nlohmann::json::array();
     for (const auto& e : column["events"]) {
       if (e["kind"] == "crossing") crossings.push_back(e);
@@ -142,7 +145,8 @@ nlohmann::json compare_sweep_with_continuum(const fs::path& sweep_dir, const fs:
         patterns_differ.push_back({{"alpha_w", c["alpha_w"]}, {"particles", mine}, {"continuum", theirs}});
     }
     columns.push_back({{"L_over_lambda", L}, {"alpha", alpha}, {"particles", particle_verdicts},
-                       {"particles_cell_threshold", cell_threshold}, {"continuum_crossings", crossings},
+                       {"particles_cell_threshold", cell_threshold}, {"continuum", continuum_verdicts},
+                       {"continuum_crossings", crossings},
                        {"continuum_branch_ends", branch_ends}, {"patterns_differ", patterns_differ}});
   }
   return {{"command", "compare"}, {"kind", "sweep_side_by_side"}, {"zerog_version", version()},
@@ -156,10 +160,13 @@ std::string side_by_side_report(const nlohmann::json& r) {
   std::string text = fmt::format("# Particles against {}: onset side by side\n\nParticle sweep `{}`, continuum sweep `{}`.\n\n",
                                  model, r["sweep"].get<std::string>(), r["continuum_sweep"].get<std::string>());
   text += "## Onset per column\n\n| L / lambda | alpha | particles: verdict by pattern | particles: cell threshold | " +
-          model + ": stability crossings | " + model + ": branch ends | patterns that differ |\n|---|---|---|---|---|---|---|\n";
+          model + ": verdict by pattern | " + model + ": stability crossings | " + model +
+          ": branch ends | patterns that differ |\n|---|---|---|---|---|---|---|---|\n";
   for (const auto& c : r["columns"]) {
-    std::string verdicts, crossings, ends, differ;
+    std::string verdicts, model_verdicts, crossings, ends, differ;
     for (const auto& [pattern, verdict] : c["particles"].items()) verdicts += fmt::format("{}: {}; ", pattern, verdict.get<std::string>());
+    for (const auto& [pattern, verdict] : c["continuum"].items())
+      model_verdicts += fmt::format("{}: {}; ", pattern, verdict.get<std::string>());
     for (const auto& e : c["continuum_crossings"])
       crossings += fmt::format("{} near {:.3f}; ", e["as_alpha_w_falls"].get<std::string>(), e["alpha_w_th"].get<double>());
     for (const auto& e : c["continuum_branch_ends"]) ends += fmt::format("after {:.4g}; ", e["last_alpha_w"].get<double>());
@@ -167,12 +174,14 @@ std::string side_by_side_report(const nlohmann::json& r) {
       differ += fmt::format("{:g}: {} / {}; ", d["alpha_w"].get<double>(), d["particles"].get<std::string>(),
                             d["continuum"].get<std::string>());
     auto trim = [](std::string s) { return s.empty() ? std::string("none") : s.substr(0, s.size() - 2); };
-    text += fmt::format("| {:.4g} | {:g} | {} | {} | {} | {} | {} |\n", c["L_over_lambda"].get<double>(),
+    text += fmt::format("| {:.4g} | {:g} | {} | {} | {} | {} | {} | {} |\n", c["L_over_lambda"].get<double>(),
                         c["alpha"].get<double>(), trim(verdicts),
                         c["particles_cell_threshold"].is_null() ? "none" : fmt::format("{:.3f}", c["particles_cell_threshold"].get<double>()),
-                        trim(crossings), trim(ends), trim(differ));
+                        trim(model_verdicts), trim(crossings), trim(ends), trim(differ));
   }
-  text += fmt::format("\nA pattern is a flow where the particles' amplitude is at least {:g} errors from zero (the "
+  text += fmt::format("\nThe verdicts are those of zerog onset's fits along alpha_w (the continuum's with its "
+                      "discretisation error, measured by one grid refinement per column). A pattern is a flow where "
+                      "the particles' amplitude is at least {:g} errors from zero (the "
                       "continuum's: above round-off); cw: the lower-left roll turns clockwise.\n\n## Amplitude ratio "
                       "continuum / particles\n\nWhere the particles' amplitude is a flow; `-` elsewhere.\n\n",
                       r["significance"].get<double>());
