@@ -847,18 +847,23 @@ TEST(ContinuumSweep, ReportsTheCrossingTheThresholdSearchBisectsAndWhereABranchE
   // between alpha_w = 0.8 and 0.6 (no state at 0.6 from any start).
   const fs::path base = fresh_folder("zerog_cli_continuum_events");
   const auto file = write_case_in("zerog_cli_continuum_events", "base.toml", kValid);
-  std::ofstream(base / "events.toml") << "case = \"base.toml\"\nL_over_lambda = [15.0, 36.0]\nalpha = [0.77, 0.9]\n"
-                                         "alpha_w = [1.0, 0.8, 0.6]\n";
-  auto r = run("sweep " + (base / "events.toml").string() + " --continuum --quiet --set continuum.grid=[16,16] --out " +
-               (base / "out").string());
-  ASSERT_EQ(r.status, 0) << r.output;
-  const auto sweep = read_json_file(base / "out" / "continuum_sweep.json");
-  r = run("threshold " + file.string() + " --alpha 0.77 --set continuum.grid=[16,16] --quiet --out " +
-          (base / "threshold").string());
+  std::ofstream(base / "crossing.toml") << "case = \"base.toml\"\nalpha = [0.77]\nalpha_w = [1.0, 0.8]\n";
+  std::ofstream(base / "fold.toml") << "case = \"base.toml\"\nL_over_lambda = [36.0]\nalpha = [0.9]\n"
+                                       "alpha_w = [1.0, 0.8, 0.6]\n";
+  nlohmann::json columns = nlohmann::json::array();
+  for (const std::string name : {"crossing", "fold"}) {
+    const auto r = run("sweep " + (base / (name + ".toml")).string() + " --continuum --quiet "
+                       "--set continuum.grid=[16,16] --out " + (base / name).string());
+    ASSERT_EQ(r.status, 0) << r.output;
+    const auto sweep = read_json_file(base / name / "continuum_sweep.json");
+    for (const auto& column : sweep["columns"]) columns.push_back(column);
+  }
+  const auto r = run("threshold " + file.string() + " --alpha 0.77 --set continuum.grid=[16,16] --quiet --out " +
+                     (base / "threshold").string());
   ASSERT_EQ(r.status, 0) << r.output;
   const double bisected = read_summary(base / "threshold")["thresholds"][0]["alpha_w_th"].get<double>();
   bool crossing = false, branch_end = false;
-  for (const auto& column : sweep["columns"]) {
+  for (const auto& column : columns) {
     const double L = column["L_over_lambda"].get<double>(), alpha = column["alpha"].get<double>();
     for (const auto& e : column["events"]) {
       if (L < 20 && alpha == 0.77 && e["kind"] == "crossing" && e["between"] == nlohmann::json{1.0, 0.8}) {
@@ -877,8 +882,8 @@ TEST(ContinuumSweep, ReportsTheCrossingTheThresholdSearchBisectsAndWhereABranchE
       }
     }
   }
-  EXPECT_TRUE(crossing) << sweep["columns"];
-  EXPECT_TRUE(branch_end) << sweep["columns"];
+  EXPECT_TRUE(crossing) << columns;
+  EXPECT_TRUE(branch_end) << columns;
 }
 
 TEST(Sweep, FailedPointIsRecordedReportedAndNotRerun) {
@@ -1075,6 +1080,41 @@ TEST(Onset, AmplitudeCurveEndToEndResumesAndPlots) {
   EXPECT_TRUE(fs::exists(out / "plots" / "amplitude_curve.png"));
   EXPECT_EQ(python_load_failures(out, "onset"), "");
   EXPECT_EQ(python_load_failures(out / "alphaw0.7", "simulate"), "");  // a point of replicas
+}
+
+TEST(Onset, AdaptiveRoundsAddReplicasUntilTheTargetOrTheBudgetAndResume) {
+  // Short runs in the small box: two replicas a point to start; each round adds one replica
+  // (one rank) until A at alpha_w = 0.4 has an error of a tenth of it, within 120 s.
+  const fs::path out = fresh_folder("zerog_cli_onset_adaptive");
+  const std::string command = "onset " + std::string(CASES_DIR) +
+                              "/small-alpha0.9-alphaw0.7.toml --alpha-w 1,0.7,0.55,0.4 --replicas 2 --fit-above 0.3 "
+                              "--adaptive 120 --target 0.1 --target-alpha-w 0.4 --set particles.warmup=300 "
+                              "--set particles.sample=1500 --out " + out.string();
+  auto r = run(command);
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto state = read_json_file(out / "adaptive.json");
+  const auto onset = read_json_file(out / "onset.json");
+  EXPECT_EQ(onset["adaptive"], state);
+  ASSERT_TRUE(state.contains("outcome")) << state;
+  const std::string outcome = state["outcome"];
+  int total = 0;
+  for (const int k : state["replicas_at"].get<std::vector<int>>()) total += k;
+  EXPECT_GT(state["rounds"].size(), 0u) << state;  // two replicas do not reach a tenth
+  EXPECT_EQ(static_cast<std::size_t>(total - 8), state["rounds"].size());  // one replica a round, one rank
+  // Each point's combined result holds the replicas the rounds gave it.
+  for (std::size_t k = 0; k < onset["points"].size(); ++k)
+    EXPECT_EQ(onset["points"][k]["replicas"], state["replicas_at"][k]) << k;
+  if (outcome.rfind("target met", 0) == 0) {
+    const auto& t = state["target_point"];
+    EXPECT_LE(t["error"].get<double>(), 0.1 * std::abs(t["A"].get<double>())) << state;
+  } else {
+    EXPECT_EQ(outcome.rfind("budget spent", 0), 0u) << outcome;
+  }
+  // Run again: the rounds are done; nothing is added.
+  r = run(command + " --quiet");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(read_json_file(out / "adaptive.json")["replicas_at"], state["replicas_at"]);
+  EXPECT_EQ(python_load_failures(out, "onset"), "");
 }
 
 TEST(Onset, BadInputExitsTwo) {

@@ -74,6 +74,59 @@ TEST(FormFit, ALinearOnsetAtAThresholdIsFoundWithItsThreshold) {
   }
 }
 
+TEST(AdaptiveOnset, ReplicasGoWhereTheFormsDifferAndStopAtTheTarget) {
+  // A curve like the large box's at alpha = 1: a steep onset below alpha_w^th = 0.82, A(0.7)
+  // = 0.0011, each replica's error 5.7e-4 (two replicas: 4e-4, the measured error). Two
+  // replicas a round (two ranks), from two a point: the target point's replicas until its
+  // error is a tenth of A, the other one where the fitted forms differ most.
+  const double sigma = 4e-4 * std::sqrt(2.0), th = 0.82, c = 0.0011 / std::pow(th - 0.7, 1.6);
+  const auto truth = [&](double x) { return c * std::pow(std::max(0.0, th - x), 1.6); };
+  const auto run_rounds = [&](bool adaptive, int total, AmplitudeData& curve, std::vector<int>& replicas) {
+    std::mt19937_64 generator(11);
+    std::normal_distribution<double> normal;
+    std::vector<double> sums(kAlphaW.size(), 0.0);
+    replicas.assign(kAlphaW.size(), 0);
+    const auto add = [&](std::size_t k) { sums[k] += truth(kAlphaW[k]) + sigma * normal(generator), ++replicas[k]; };
+    for (std::size_t k = 0; k < kAlphaW.size(); ++k) add(k), add(k);
+    const auto current = [&] {
+      AmplitudeData d;
+      for (std::size_t k = 0; k < kAlphaW.size(); ++k)
+        d.alpha_w.push_back(kAlphaW[k]), d.value.push_back(sums[k] / replicas[k]), d.error.push_back(sigma / std::sqrt(replicas[k]));
+      return d;
+    };
+    int rounds = 0;
+    for (curve = current(); rounds < 400; curve = current(), ++rounds) {
+      int spent = 0;
+      for (int r : replicas) spent += r;
+      if (adaptive ? target_met(curve, {0.7, 0.1}) : spent >= total) break;
+      if (adaptive) {
+        for (const auto k : next_replicas(curve, replicas, 0.7, {0.7, 0.1}, 2)) add(k);
+      } else {
+        add(static_cast<std::size_t>(rounds % kAlphaW.size()));  // the same replicas spread evenly
+      }
+    }
+    return rounds;
+  };
+  AmplitudeData curve;
+  std::vector<int> replicas;
+  const int rounds = run_rounds(true, 0, curve, replicas);
+  EXPECT_LT(rounds, 400) << "the target was never met";
+  EXPECT_TRUE(target_met(curve, {0.7, 0.1}));
+  int total = 0;
+  for (int r : replicas) total += r;
+  // Where the forms cannot differ (A = 0 for both at alpha_w = 1) next to nothing is spent.
+  EXPECT_LE(replicas[0], 3) << "alpha_w = 1";
+  // The discrimination it buys: chi^2 between the fitted forms, against the same number of
+  // replicas spread evenly.
+  const auto discrimination = [](const AmplitudeData& d) {
+    return std::abs(fit_thresholdless(d).chi2 - fit_power_threshold(d).chi2);
+  };
+  AmplitudeData even;
+  std::vector<int> even_replicas;
+  run_rounds(false, total, even, even_replicas);
+  EXPECT_GT(discrimination(curve), discrimination(even)) << total << " replicas";
+}
+
 TEST(OnsetFolders, AlphaWThatWouldShareAFolderAreRefused) {
   // Folder names keep 6 significant digits: 0.7 and 0.7000001 once shared one point.
   const std::filesystem::path out = std::filesystem::temp_directory_path() / "zerog_onset_folders";

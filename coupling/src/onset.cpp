@@ -106,6 +106,70 @@ double chi2_survival(double chi2, int dof) {
   return std::clamp(std::exp(log_prefactor) * h, 0.0, 1.0);
 }
 
+double form_value(const FormFit& f, double x) {
+  if (f.form == "thresholdless") return f.c * std::pow(std::max(0.0, 1 - x * x), f.shape);
+  if (f.form == "bifurcation") return f.c * std::sqrt(std::max(0.0, f.shape - x));
+  return f.c * std::pow(std::max(0.0, f.shape - x), f.exponent);
+}
+
+std::size_t most_discriminating_point(const AmplitudeData& curve, const std::vector<int>& replicas, double fit_min,
+                                      std::vector<double>* gains) {
+  if (replicas.size() != curve.alpha_w.size())
+    throw InputError(fmt::format("{} replica counts for {} points", replicas.size(), curve.alpha_w.size()));
+  AmplitudeData fitted;
+  for (std::size_t k = 0; k < curve.alpha_w.size(); ++k)
+    if (curve.alpha_w[k] >= fit_min)
+      fitted.alpha_w.push_back(curve.alpha_w[k]), fitted.value.push_back(curve.value[k]), fitted.error.push_back(curve.error[k]);
+  std::vector<double> g(curve.alpha_w.size(), 0.0);
+  std::size_t best = 0;
+  if (fitted.alpha_w.size() < 4) {  // no power-law fit to tell apart: the largest variance a replica removes
+    for (std::size_t k = 0; k < curve.alpha_w.size(); ++k) {
+      g[k] = curve.error[k] * curve.error[k] / (std::max(1, replicas[k]) + 1);
+      if (g[k] > g[best]) best = k;
+    }
+    if (gains) *gains = g;
+    return best;
+  }
+  const FormFit t = fit_thresholdless(fitted), p = fit_power_threshold(fitted);
+  for (std::size_t k = 0; k < curve.alpha_w.size(); ++k) {
+    if (curve.alpha_w[k] < fit_min) continue;
+    const double difference = (form_value(t, curve.alpha_w[k]) - form_value(p, curve.alpha_w[k])) / curve.error[k];
+    g[k] = difference * difference / std::max(1, replicas[k]);
+    if (g[k] > g[best] || curve.alpha_w[best] < fit_min) best = k;
+  }
+  if (gains) *gains = g;
+  return best;
+}
+
+namespace {
+
+std::size_t target_index(const AmplitudeData& curve, const AdaptiveTarget& target) {
+  for (std::size_t k = 0; k < curve.alpha_w.size(); ++k)
+    if (std::abs(curve.alpha_w[k] - target.alpha_w) < 1e-9) return k;
+  throw InputError(fmt::format("the adaptive target alpha_w = {:g} is not a point of the curve", target.alpha_w));
+}
+
+}  // namespace
+
+bool target_met(const AmplitudeData& curve, const AdaptiveTarget& target) {
+  const std::size_t k = target_index(curve, target);
+  return curve.error[k] <= target.fraction * std::abs(curve.value[k]);
+}
+
+std::vector<std::size_t> next_replicas(const AmplitudeData& curve, std::vector<int> replicas, double fit_min,
+                                       const AdaptiveTarget& target, int count) {
+  std::vector<std::size_t> chosen;
+  AmplitudeData expected = curve;  // the errors the chosen replicas would give
+  const auto add = [&](std::size_t k) {
+    expected.error[k] *= std::sqrt(static_cast<double>(replicas[k]) / (replicas[k] + 1));
+    ++replicas[k];
+    chosen.push_back(k);
+  };
+  if (count > 0 && !target_met(curve, target)) add(target_index(curve, target));
+  while (static_cast<int>(chosen.size()) < count) add(most_discriminating_point(expected, replicas, fit_min));
+  return chosen;
+}
+
 FormFit fit_thresholdless(const AmplitudeData& d) {
   std::vector<double> betas;
   for (int k = 0; k <= 2000; ++k) betas.push_back(kBetaLow * std::pow(kBetaHigh / kBetaLow, k / 2000.0));
@@ -253,9 +317,11 @@ void reconcile_onset_points(const OnsetPlan& plan, const fs::path& out, bool rer
       throw InputError(fmt::format("--alpha-w: {} and {} would share the folder {}: accepted values that differ in "
                                    "their first 6 significant digits", other->second, aw, other->first.string()));
   PointFolders points("onset", out, rerun_changed);
-  for (double aw : plan.alpha_w) {
+  for (std::size_t k = 0; k < plan.alpha_w.size(); ++k) {
+    const double aw = plan.alpha_w[k];
+    const int replicas = plan.replicas_of(k);
     const fs::path folder = onset_point_folder(out, aw);
-    if (!points.take(folder, folder.string(), recorded_identity(folder, plan.replicas), onset_point_case(plan, aw).parameters))
+    if (!points.take(folder, folder.string(), recorded_identity(folder, replicas), onset_point_case(plan, aw).parameters))
       continue;
     // A combined result of another number of replicas is recombined; the replicas are kept.
     std::error_code ec;
@@ -265,9 +331,9 @@ void reconcile_onset_points(const OnsetPlan& plan, const fs::path& out, bool rer
       combined = read_json(folder / "summary.json").value("replicas", -1);
     } catch (const InputError&) {
     }
-    if (combined == plan.replicas) continue;
+    if (combined == replicas) continue;
     fmt::print(stderr, "zerog onset: {} combined {} replicas, {} are asked: recombining\n", folder.string(), combined,
-               plan.replicas);
+               replicas);
     fs::remove(folder / "summary.json", ec);
     fs::remove(folder / "fields.h5", ec);
     fs::remove(folder / "fields.xmf", ec);
@@ -292,27 +358,28 @@ void run_onset_points(const OnsetPlan& plan, const fs::path& out, bool overwrite
     fmt::print(stderr, "zerog onset: rank {}: alpha_w = {:g} done, {} of {} points to run | {:.0f} s | ETA {:.0f} s\n",
                rank, alpha_w, ran, to_run, elapsed, elapsed / ran * static_cast<double>(to_run - ran));
   };
-  for (std::size_t k = 0; k < plan.alpha_w.size(); ++k) {
+  int offset = 0;  // replica r of point k on rank (offset_k + r) % ranks: the replicas of all points spread evenly
+  for (std::size_t k = 0; k < plan.alpha_w.size(); offset += plan.replicas_of(k), ++k) {
     const fs::path folder = onset_point_folder(out, plan.alpha_w[k]);
+    const int replicas = plan.replicas_of(k);
     std::error_code ec;
     if (overwrite) fs::remove(folder / kFailedFile, ec);
     // Combined already, or failed (inelastic collapse, ...): reported, not rerun.
     if (!overwrite && (fs::exists(folder / "summary.json", ec) || fs::exists(folder / kFailedFile, ec))) continue;
     const Case c = onset_point_case(plan, plan.alpha_w[k]);
-    const int offset = static_cast<int>(k) * plan.replicas;
     if (progress)
       fmt::print(stderr, "zerog onset: rank {}: point {} of {}: alpha_w = {:g}\n", rank, k + 1, plan.alpha_w.size(),
                  plan.alpha_w[k]);
     const particles::RunOptions options{folder, overwrite, progress};
     try {
       try {
-        particles::run_replicas(c, plan.replicas, options, rank, ranks, offset);
+        particles::run_replicas(c, replicas, options, rank, ranks, offset);
       } catch (const DamagedCheckpoint& e) {
         // This rank's replicas of the point that are not finished intact start again (the
         // damaged one among them); the others are kept.
         fmt::print(stderr, "zerog onset: rank {}: alpha_w = {:g}: {}; that replica starts again\n", rank,
                    plan.alpha_w[k], e.what());
-        for (int r = 0; r < plan.replicas; ++r) {
+        for (int r = 0; r < replicas; ++r) {
           if ((offset + r) % ranks != rank) continue;
           const fs::path replica = particles::replica_folder(folder, r);
           bool intact = false;
@@ -322,7 +389,7 @@ void run_onset_points(const OnsetPlan& plan, const fs::path& out, bool overwrite
           }
           if (!intact) fs::remove_all(replica, ec);
         }
-        particles::run_replicas(c, plan.replicas, options, rank, ranks, offset);
+        particles::run_replicas(c, replicas, options, rank, ranks, offset);
       }
     } catch (const RuntimeFailure& e) {
       if (std::string(e.what()).find("interrupted by signal") != std::string::npos) throw;
@@ -337,7 +404,8 @@ nlohmann::json aggregate_onset(const OnsetPlan& plan, const fs::path& out) {
   const auto& patterns = flow_patterns();
   std::vector<AmplitudeData> data(patterns.size());
   nlohmann::json points = nlohmann::json::array();
-  for (double aw : plan.alpha_w) {
+  for (std::size_t k = 0; k < plan.alpha_w.size(); ++k) {
+    const double aw = plan.alpha_w[k];
     const fs::path folder = onset_point_folder(out, aw);
     const Case c = onset_point_case(plan, aw);
     std::error_code ec;
@@ -346,10 +414,11 @@ nlohmann::json aggregate_onset(const OnsetPlan& plan, const fs::path& out) {
       continue;
     }
     const auto s = fs::exists(folder / "summary.json", ec) ? read_json(folder / "summary.json")
-                                                           : particles::combine_replicas(c, plan.replicas, {folder});
+                                                           : particles::combine_replicas(c, plan.replicas_of(k), {folder});
     if (!s.contains("amplitudes"))
       throw RuntimeFailure(fmt::format("{}: no fields (the sample phase is too short for error bars)", folder.string()));
-    nlohmann::json point = {{"alpha_w", aw}, {"folder", folder.string()}, {"amplitudes", s["amplitudes"]},
+    nlohmann::json point = {{"alpha_w", aw}, {"folder", folder.string()}, {"replicas", plan.replicas_of(k)},
+                            {"amplitudes", s["amplitudes"]},
                             {"u_max", s["u_max"]}, {"u_max_err", s["u_max_err"]},
                             {"mean_abs_vorticity", s["mean_abs_vorticity"]},
                             {"mean_abs_vorticity_err", s["mean_abs_vorticity_err"]}, {"n_cells", s["n_cells"]},
@@ -368,8 +437,10 @@ nlohmann::json aggregate_onset(const OnsetPlan& plan, const fs::path& out) {
   nlohmann::json fits = nlohmann::json::array();
   std::ostringstream md;
   const Case base = onset_point_case(plan, plan.alpha_w.front());
-  md << fmt::format("# Amplitude curve: {} (L = {:g} lambda, alpha = {:g}), {} replicas a point\n\n", plan.case_file,
-                    base.derived.L_over_lambda, base.physics.alpha, plan.replicas);
+  md << fmt::format("# Amplitude curve: {} (L = {:g} lambda, alpha = {:g}), {}\n\n", plan.case_file,
+                    base.derived.L_over_lambda, base.physics.alpha,
+                    plan.replicas_at.empty() ? fmt::format("{} replicas a point", plan.replicas)
+                                             : std::string("replicas per point as the adaptive onset gave them (onset.json)"));
   md << "| alpha_w |";
   for (const auto& p : patterns) md << " A " << p.name << " |";
   md << " u_max | mean abs(vorticity) | cells | steady | collisions | wall s |\n|---|";
@@ -412,7 +483,7 @@ nlohmann::json aggregate_onset(const OnsetPlan& plan, const fs::path& out) {
   const nlohmann::json result = {
       {"command", "onset"}, {"zerog_version", version()}, {"case", plan.case_file},
       {"parameters", base.parameters}, {"L_over_lambda", base.derived.L_over_lambda}, {"alpha", base.physics.alpha},
-      {"replicas", plan.replicas}, {"fit_min", plan.fit_min},
+      {"replicas", plan.replicas}, {"replicas_at", plan.replicas_at}, {"fit_min", plan.fit_min},
       {"forms", {{"thresholdless", "A = c (1 - alpha_w^2)^beta"},
                  {"bifurcation", "A = c (alpha_w_th - alpha_w)^(1/2) below alpha_w_th, 0 above"}}},
       {"points", points}, {"fits", fits}};

@@ -60,6 +60,35 @@ FormVerdict choose_form(const AmplitudeData& data, const FormFit& thresholdless,
 /// such points, verdict "undecided").
 nlohmann::json fit_amplitude_curve(const AmplitudeData& data, double fit_min);
 
+/// A fitted form's amplitude at alpha_w.
+double form_value(const FormFit& fit, double alpha_w);
+
+/// Where one more replica helps the verdict most (the adaptive onset): the point of the fit
+/// range (alpha_w >= fit_min) where the thresholdless and the power-law threshold fits differ
+/// most in units of that point's error, divided by its replicas: a replica more shrinks the
+/// point's variance by K / (K + 1), so it adds about (f_t - f_p)^2 / (sigma^2 K) to the chi^2
+/// that tells the forms apart (the T-optimal design for discriminating two models, Atkinson
+/// & Fedorov, Biometrika 62, 57 (1975)). With fewer than 4 points in the fit range (no
+/// power-law fit), the point whose variance a replica reduces most. `replicas` is per point
+/// of `curve`. Returns the index into curve, and the gain of each point in `gains`.
+std::size_t most_discriminating_point(const AmplitudeData& curve, const std::vector<int>& replicas, double fit_min,
+                                      std::vector<double>* gains = nullptr);
+
+/// The adaptive onset's goal: the amplitude's error at `alpha_w` at most `fraction` of it.
+struct AdaptiveTarget {
+  double alpha_w = 0.7;
+  double fraction = 0.1;
+};
+
+/// Whether the curve meets the target (its point at target.alpha_w has error <= fraction |A|).
+bool target_met(const AmplitudeData& curve, const AdaptiveTarget& target);
+
+/// The points (indices into curve) to give the next `count` replicas, one each: the target's
+/// point first while the target is unmet, then the most discriminating points
+/// (most_discriminating_point), each chosen as if the ones before had been added.
+std::vector<std::size_t> next_replicas(const AmplitudeData& curve, std::vector<int> replicas, double fit_min,
+                                       const AdaptiveTarget& target, int count);
+
 /// P(chi^2_dof > chi2), the regularised upper incomplete gamma function Q(dof/2, chi2/2).
 double chi2_survival(double chi2, int dof);
 
@@ -69,6 +98,8 @@ struct OnsetPlan {
   std::vector<double> alpha_w;  ///< distinct, in [0, 1]
   int replicas = 2;
   double fit_min = 0.7;         ///< the fits use the points with alpha_w >= fit_min
+  std::vector<int> replicas_at;  ///< replicas per point of alpha_w (the adaptive onset); empty: `replicas` at each
+  int replicas_of(std::size_t point) const { return replicas_at.empty() ? replicas : replicas_at.at(point); }
 };
 
 /// The case of the point at alpha_w.
