@@ -807,6 +807,8 @@ TEST(ContinuumSweep, FollowsEachColumnResumesAndAgreesWithADirectSolve) {
   EXPECT_NE(r.output.find("finished, kept"), std::string::npos) << r.output;
   EXPECT_EQ(read_json_file(out / "continuum_sweep.json")["points"], sweep["points"]);
   EXPECT_EQ(python_load_failures(out, "continuum_sweep"), "");
+  ASSERT_EQ(run("plot " + out.string()).status, 0);
+  EXPECT_TRUE(fs::exists(out / "plots" / "continuum_map_L1.877.png"));
   std::string other = command;
   other.replace(other.find("[16,16]"), 7, "[12,12]");
   r = run(other);

@@ -13,6 +13,8 @@ With a particle run folder as a second argument (zerog plot DIR --particles RUN)
                          convective points, and the particle threshold alpha_w_th(alpha);
                          amplitude_<pattern>_L<L>.png: the pattern amplitude over (alpha,
                          alpha_w), with alpha_w_th only where the fits find a threshold
+  continuum_sweep.json -> continuum_map_L<L>.png: the amplitudes and the leading growth rate
+                         over (alpha, alpha_w), crossings and branch ends (zerog sweep --continuum)
   onset.json         ->  amplitude_curve.png: A(alpha_w) of each pattern with error bars and
                          both fitted forms (zerog onset)
   summary.json of `zerog compare SWEEP_DIR` -> the same maps with the Navier-Stokes threshold
@@ -438,6 +440,48 @@ def plot_sweep_comparison(folder, result):
     save(fig, folder, "fields_vs_knudsen.png")
 
 
+def plot_continuum_sweep(folder, sweep):
+    """zerog sweep --continuum: per box the amplitude of each pattern and the leading growth
+    rate over (alpha, alpha_w), with the crossings through zero and the branch ends."""
+    import numpy as np
+
+    model = sweep["model_label"]
+    for L in sorted({p["L_over_lambda"] for p in sweep["points"]}):
+        points = [p for p in sweep["points"] if p["L_over_lambda"] == L]
+        alphas = sorted({p["alpha"] for p in points})
+        alpha_ws = sorted({p["alpha_w"] for p in points})
+        names = sorted({a["name"] for p in points for a in p.get("amplitudes", [])})
+        panels = [(name, f"A {name} [{tex_unit('sqrt(T0/m)')}]") for name in names] + \
+                 [("growth_rate", r"leading growth rate Re $s$ [1/$\tau$]")]
+        fig, axes = plt.subplots(1, len(panels), figsize=(5.4 * len(panels), 4.8), squeeze=False, layout="constrained")
+        for ax, (key, label) in zip(axes[0], panels):
+            grid = np.full((len(alpha_ws), len(alphas)), np.nan)
+            for p in points:
+                value = p.get("growth_rate") if key == "growth_rate" else next(
+                    (a["value"] for a in p.get("amplitudes", []) if a["name"] == key), None)
+                if value is not None:
+                    grid[alpha_ws.index(p["alpha_w"]), alphas.index(p["alpha"])] = value
+            vmax = np.nanmax(np.abs(grid)) if np.isfinite(grid).any() else 1.0
+            mesh = ax.pcolormesh(axis_edges(alphas), axis_edges(alpha_ws), np.ma.masked_invalid(grid),
+                                 cmap=missing_grey("RdBu_r"), vmin=-(vmax or 1.0), vmax=vmax or 1.0)
+            fig.colorbar(mesh, ax=ax, label=label + " (grey: no steady state)")
+            for column in (c for c in sweep["columns"] if c["L_over_lambda"] == L):
+                for e in column["events"]:
+                    if e["kind"] == "crossing":
+                        ax.plot([column["alpha"]], [e["alpha_w_th"]], "D", color="purple", mfc="none", ms=8,
+                                label="leading mode through zero")
+                    if e["kind"] == "branch_end":
+                        ax.plot([column["alpha"]], [e["last_alpha_w"]], "x", color="k", ms=9, label="branch ends")
+            handles, labels = ax.get_legend_handles_labels()
+            if handles:
+                unique = dict(zip(labels, handles))
+                ax.legend(unique.values(), unique.keys(), fontsize=7, loc="upper left", bbox_to_anchor=(0.0, -0.13))
+            ax.set_xlabel(r"$\alpha$")
+            ax.set_ylabel(r"$\alpha_w$")
+        fig.suptitle(f"{model}, L = {L:.4g} $\\lambda$: branches followed from $\\alpha_w$ = 1 down", fontsize=10)
+        save(fig, folder, f"continuum_map_L{L:.4g}.png")
+
+
 def plot_side_by_side(folder, result):
     """zerog compare SWEEP_DIR CONTINUUM_SWEEP_DIR: per box and pattern the particle and
     continuum amplitude maps and their ratio, with each side's onset marks; per box the
@@ -632,6 +676,10 @@ def main():
             sweep = json.load(f)
         plot_sweep(folder, sweep)
         plot_amplitude_maps(folder, sweep)
+        drawn += 1
+    if os.path.exists(os.path.join(folder, "continuum_sweep.json")):
+        with open(os.path.join(folder, "continuum_sweep.json")) as f:
+            plot_continuum_sweep(folder, json.load(f))
         drawn += 1
     if os.path.exists(os.path.join(folder, "onset.json")):
         with open(os.path.join(folder, "onset.json")) as f:
