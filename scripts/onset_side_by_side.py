@@ -1,0 +1,134 @@
+#!/usr/bin/python3
+"""The onset side by side, for docs/onset.md and the README: the four particle amplitude
+curves (small and large box, alpha = 1 and 0.9; docs/data/onset_*_box_amplitudes.csv, from
+zerog onset) with each continuum model's curve along its followed branch over them.
+
+  python3 scripts/onset_side_by_side.py --sweeps KIND=DIR ...
+      reads continuum sweeps of cases/continuum-onset-{small,large}.toml (KIND: small-ns,
+      small-r13, large-ns, large-r13) into docs/data/onset_curves_continuum.csv, then draws;
+  python3 scripts/onset_side_by_side.py --table BOX NS_COMPARE_DIR R13_COMPARE_DIR
+      writes docs/data/onset_side_by_side_BOX.csv from two `zerog compare SWEEP_DIR
+      CONTINUUM_SWEEP_DIR` folders of one particle map (per alpha: both sides' verdicts, the
+      continuum's stability crossings, the amplitude ratio at alpha_w = 0.7, where the
+      patterns differ); docs/onset.md renders it (scripts/doc_tables.py);
+  python3 scripts/onset_side_by_side.py
+      draws docs/figures/onset_side_by_side.png from the committed data alone.
+"""
+import csv
+import json
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+DATA = os.path.join(ROOT, "docs", "data")
+CONTINUUM = os.path.join(DATA, "onset_curves_continuum.csv")
+PATTERN = {"small": "eight_cell", "large": "four_cell"}  # the pattern each box's particle verdict is about
+MODELS = {"ns": "Navier-Stokes, kinetic walls", "r13": "R13, kinetic walls"}
+
+
+def particle_curve(box, alpha):
+    """(alpha_w, A, error) of the committed particle curve of a box, alpha and its pattern."""
+    with open(os.path.join(DATA, f"onset_{box}_box_amplitudes.csv")) as f:
+        rows = list(csv.reader(f))
+    header = rows[0]
+    # Columns "alpha = A: A pattern" then "A pattern" until the next alpha's block.
+    column, current = None, None
+    for k, name in enumerate(header):
+        if name.startswith("alpha = "):
+            current = float(name.split(":")[0].split("=")[1])
+        if current == alpha and name.endswith(f"A {PATTERN[box]}"):
+            column = k
+    points = []
+    for row in rows[1:]:
+        value, error = (float(x) for x in row[column].split("±"))
+        points.append((float(row[0]), value, error))
+    return points
+
+
+def read_sweeps(pairs):
+    rows = []
+    for pair in pairs:
+        kind, folder = pair.split("=", 1)
+        box, model = kind.split("-")
+        sweep = json.load(open(os.path.join(folder, "continuum_sweep.json")))
+        for p in sweep["points"]:
+            if p.get("failure") or p["alpha"] not in (0.9, 1.0):
+                continue
+            value = next(a["value"] for a in p["amplitudes"] if a["name"] == PATTERN[box])
+            rows.append([box, model, p["alpha"], p["alpha_w"], PATTERN[box], f"{value:.6g}",
+                         p["start"]["from"], f"{p['growth_rate']:.4g}" if p["growth_rate"] is not None else ""])
+    with open(CONTINUUM, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["box", "model", "alpha", "alpha_w", "pattern", "A", "start", "growth_rate"])
+        w.writerows(sorted(rows, key=lambda r: (r[0], r[1], -float(r[2]), -float(r[3]))))
+    print(CONTINUUM)
+
+
+def side_by_side_table(box, ns_dir, r13_dir):
+    results = {m: json.load(open(os.path.join(d, "summary.json"))) for m, d in (("ns", ns_dir), ("r13", r13_dir))}
+    pattern = PATTERN[box]
+    rows = []
+    for column in results["ns"]["columns"]:
+        alpha = column["alpha"]
+        row = [f"{alpha:g}", column["particles"].get(pattern, "-")]
+        for m in ("ns", "r13"):
+            c = next(c for c in results[m]["columns"] if c["alpha"] == alpha)
+            crossings = "; ".join(f"{e['as_alpha_w_falls']} near {e['alpha_w_th']:.2f}" for e in c["continuum_crossings"])
+            curve = next(k for k in results[m]["curves"] if k["alpha"] == alpha and k["pattern"] == pattern)
+            ratio = next((p["ratio"] for p in curve["points"] if abs(p["alpha_w"] - 0.7) < 1e-9), None)
+            differ = sum(1 for d in c["patterns_differ"])
+            row += [c["continuum"].get(pattern, "-"), crossings or "none",
+                    "-" if ratio is None else f"{ratio:.2f}", str(differ)]
+        rows.append(row)
+    target = os.path.join(DATA, f"onset_side_by_side_{box}.csv")
+    with open(target, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["alpha", f"particles: verdict ({pattern})"] +
+                   [f"{MODELS[m]}: {k}" for m in ("ns", "r13") for k in
+                    (f"verdict ({pattern})", "stability crossings", f"ratio at alpha_w = 0.7 ({pattern})",
+                     "points where the strongest pattern differs")])
+        w.writerows(rows)
+    print(target)
+
+
+def draw():
+    with open(CONTINUUM) as f:
+        continuum = list(csv.DictReader(f))
+    fig, axes = plt.subplots(2, 2, figsize=(11, 8.4), layout="constrained")
+    for row, box in enumerate(("small", "large")):
+        for col, alpha in enumerate((1.0, 0.9)):
+            ax = axes[row][col]
+            x, v, e = zip(*particle_curve(box, alpha))
+            ax.errorbar(x, v, yerr=e, fmt="o", ms=4, capsize=2, color="k", label="particles (zerog onset)")
+            for model, style in (("ns", "-"), ("r13", "--")):
+                points = sorted((float(r["alpha_w"]), float(r["A"])) for r in continuum
+                                if r["box"] == box and r["model"] == model and float(r["alpha"]) == alpha)
+                if points:
+                    ax.plot(*zip(*points), style, lw=1.5, label=MODELS[model])
+            ax.axhline(0, color="0.6", lw=0.8)
+            L = "15/8" if box == "small" else "15"
+            ax.set_title(f"{box} box (L = {L} $\\lambda$), $\\alpha$ = {alpha:g}: A {PATTERN[box]}", fontsize=10)
+            ax.set_xlabel(r"$\alpha_w$")
+            ax.set_ylabel(r"A [$\sqrt{T_0/m}$]")
+            ax.legend(fontsize=8)
+    fig.suptitle("Onset side by side: particle amplitude curves and the continuum along its followed branches",
+                 fontsize=11)
+    target = os.path.join(ROOT, "docs", "figures", "onset_side_by_side.png")
+    fig.savefig(target, dpi=110)
+    print(target)
+
+
+if __name__ == "__main__":
+    if len(sys.argv) == 5 and sys.argv[1] == "--table":
+        side_by_side_table(*sys.argv[2:5])
+        sys.exit(0)
+    if len(sys.argv) > 1:
+        if sys.argv[1] != "--sweeps" or len(sys.argv) < 3:
+            sys.exit(__doc__)
+        read_sweeps(sys.argv[2:])
+    draw()
