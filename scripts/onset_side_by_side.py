@@ -4,11 +4,12 @@ curves (small and large box, alpha = 1 and 0.9; docs/data/onset_*_box_amplitudes
 zerog onset) with each continuum model's curve along its followed branch over them.
 
   python3 scripts/onset_side_by_side.py --sweeps KIND=DIR ...
-      reads continuum sweeps of cases/continuum-onset-{small,large}.toml (KIND: small-ns,
-      small-r13, large-ns, large-r13) into docs/data/onset_curves_continuum.csv, then draws;
-  python3 scripts/onset_side_by_side.py --table BOX NS_COMPARE_DIR R13_COMPARE_DIR
-      writes docs/data/onset_side_by_side_BOX.csv from two `zerog compare SWEEP_DIR
-      CONTINUUM_SWEEP_DIR` folders of one particle map (per alpha: both sides' verdicts, the
+      reads continuum sweeps with columns at alpha = 0.9 and 1 (a map's, or those of
+      cases/continuum-onset-{small,large}.toml; KIND: small-ns, small-r13, large-ns, large-r13)
+      into docs/data/figures/onset_curves_continuum.csv, then draws;
+  python3 scripts/onset_side_by_side.py --table BOX MODEL=COMPARE_DIR ...
+      writes docs/data/onset_side_by_side_BOX.csv from `zerog compare SWEEP_DIR
+      CONTINUUM_SWEEP_DIR` folders of one particle map (MODEL: ns, r13; per alpha both sides' verdicts, the
       continuum's stability crossings, the amplitude ratio at alpha_w = 0.7, where the
       patterns differ); docs/onset.md renders it (scripts/doc_tables.py);
   python3 scripts/onset_side_by_side.py
@@ -26,7 +27,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 DATA = os.path.join(ROOT, "docs", "data")
-CONTINUUM = os.path.join(DATA, "onset_curves_continuum.csv")
+CONTINUUM = os.path.join(DATA, "figures", "onset_curves_continuum.csv")  # a figure's data, not a table
 PATTERN = {"small": "eight_cell", "large": "four_cell"}  # the pattern each box's particle verdict is about
 MODELS = {"ns": "Navier-Stokes, kinetic walls", "r13": "R13, kinetic walls"}
 
@@ -45,7 +46,9 @@ def particle_curve(box, alpha):
             column = k
     points = []
     for row in rows[1:]:
-        value, error = (float(x) for x in row[column].split("±"))
+        if "±" not in row[column]:  # a failed point (inelastic collapse)
+            continue
+        value, error = (float(x.split("(")[0]) for x in row[column].split("±"))  # "(r)": a marked point
         points.append((float(row[0]), value, error))
     return points
 
@@ -69,14 +72,18 @@ def read_sweeps(pairs):
     print(CONTINUUM)
 
 
-def side_by_side_table(box, ns_dir, r13_dir):
-    results = {m: json.load(open(os.path.join(d, "summary.json"))) for m, d in (("ns", ns_dir), ("r13", r13_dir))}
+def side_by_side_table(box, pairs):
+    results = {}
+    for pair in pairs:
+        model, folder = pair.split("=", 1)
+        results[model] = json.load(open(os.path.join(folder, "summary.json")))
+    models = [m for m in ("ns", "r13") if m in results]
     pattern = PATTERN[box]
     rows = []
-    for column in results["ns"]["columns"]:
+    for column in results[models[0]]["columns"]:
         alpha = column["alpha"]
         row = [f"{alpha:g}", column["particles"].get(pattern, "-")]
-        for m in ("ns", "r13"):
+        for m in models:
             c = next(c for c in results[m]["columns"] if c["alpha"] == alpha)
             crossings = "; ".join(f"{e['as_alpha_w_falls']} near {e['alpha_w_th']:.2f}" for e in c["continuum_crossings"])
             curve = next(k for k in results[m]["curves"] if k["alpha"] == alpha and k["pattern"] == pattern)
@@ -89,7 +96,7 @@ def side_by_side_table(box, ns_dir, r13_dir):
     with open(target, "w", newline="") as f:
         w = csv.writer(f)
         w.writerow(["alpha", f"particles: verdict ({pattern})"] +
-                   [f"{MODELS[m]}: {k}" for m in ("ns", "r13") for k in
+                   [f"{MODELS[m]}: {k}" for m in models for k in
                     (f"verdict ({pattern})", "stability crossings", f"ratio at alpha_w = 0.7 ({pattern})",
                      "points where the strongest pattern differs")])
         w.writerows(rows)
@@ -103,8 +110,14 @@ def draw():
     for row, box in enumerate(("small", "large")):
         for col, alpha in enumerate((1.0, 0.9)):
             ax = axes[row][col]
-            x, v, e = zip(*particle_curve(box, alpha))
+            curve = particle_curve(box, alpha)
+            # alpha_w = 0 (disks gliding along the sidewalls) is another flow: off the scale, named.
+            shown = [p for p in curve if p[0] > 0]
+            x, v, e = zip(*shown)
             ax.errorbar(x, v, yerr=e, fmt="o", ms=4, capsize=2, color="k", label="particles (zerog onset)")
+            for aw, value, _ in (p for p in curve if p[0] == 0):
+                ax.annotate(f"$\\alpha_w$ = 0: A = {value:.3f} (sidewall gliding, off scale)", (0.02, 0.03),
+                            xycoords="axes fraction", fontsize=7)
             for model, style in (("ns", "-"), ("r13", "--")):
                 points = sorted((float(r["alpha_w"]), float(r["A"])) for r in continuum
                                 if r["box"] == box and r["model"] == model and float(r["alpha"]) == alpha)
@@ -124,8 +137,8 @@ def draw():
 
 
 if __name__ == "__main__":
-    if len(sys.argv) == 5 and sys.argv[1] == "--table":
-        side_by_side_table(*sys.argv[2:5])
+    if len(sys.argv) >= 4 and sys.argv[1] == "--table":
+        side_by_side_table(sys.argv[2], sys.argv[3:])
         sys.exit(0)
     if len(sys.argv) > 1:
         if sys.argv[1] != "--sweeps" or len(sys.argv) < 3:
