@@ -12,6 +12,9 @@ zerog onset) with each continuum model's curve along its followed branch over th
       CONTINUUM_SWEEP_DIR` folders of one particle map (MODEL: ns, r13; per alpha both sides' verdicts, the
       continuum's stability crossings, the amplitude ratio at alpha_w = 0.7, where the
       patterns differ); docs/onset.md renders it (scripts/doc_tables.py);
+  python3 scripts/onset_side_by_side.py --adaptive-table ONSET_JSON PATTERN
+      writes docs/data/onset_large_alpha1_adaptive.csv (replicas and A per alpha_w) from the
+      onset.json of an adaptive onset (docs/data/figures/onset_large_alpha1_adaptive/);
   python3 scripts/onset_side_by_side.py
       draws docs/figures/onset_side_by_side.png from the committed data alone.
 """
@@ -103,6 +106,20 @@ def side_by_side_table(box, pairs):
     print(target)
 
 
+def adaptive_table(onset_json, pattern):
+    onset = json.load(open(onset_json))
+    points = sorted(onset["points"], key=lambda p: -p["alpha_w"])
+    target = os.path.join(DATA, "onset_large_alpha1_adaptive.csv")
+    with open(target, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["alpha_w"] + [f"{p['alpha_w']:g}" for p in points])
+        w.writerow(["replicas"] + [str(p["replicas"]) for p in points])
+        amplitude = [next(a for a in p["amplitudes"] if a["name"] == pattern) for p in points]
+        w.writerow([f"A {pattern}"] + [f"{a['value']:+.4f} ± {a['error']:.4f}" for a in amplitude])
+        w.writerow(["errors from zero"] + [f"{abs(a['value']) / a['error']:.1f}" for a in amplitude])
+    print(target)
+
+
 def draw():
     with open(CONTINUUM) as f:
         continuum = list(csv.DictReader(f))
@@ -137,6 +154,9 @@ def draw():
 
 
 if __name__ == "__main__":
+    if len(sys.argv) == 4 and sys.argv[1] == "--adaptive-table":
+        adaptive_table(sys.argv[2], sys.argv[3])
+        sys.exit(0)
     if len(sys.argv) >= 4 and sys.argv[1] == "--table":
         side_by_side_table(sys.argv[2], sys.argv[3:])
         sys.exit(0)

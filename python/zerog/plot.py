@@ -370,8 +370,10 @@ def plot_onset(folder, onset):
     whole.legend(fontsize=8)
     near.set_title(f"fit range $\\alpha_w \\geq$ {onset['fit_min']:g}", fontsize=9)
     near.legend(fontsize=7, loc="upper left", bbox_to_anchor=(0.0, -0.13), ncol=1)
-    fig.suptitle(f"L = {onset['L_over_lambda']:.4g} $\\lambda$, $\\alpha$ = {onset['alpha']:g}: "
-                 f"{onset['replicas']} replicas a point", fontsize=10)
+    replicas = (f"{onset['replicas']} replicas a point" if not onset.get("replicas_at") else
+                "replicas per point " + ", ".join(f"{p['alpha_w']:g}: {p.get('replicas', '?')}" for p in onset["points"]) +
+                " (adaptive onset)")
+    fig.suptitle(f"L = {onset['L_over_lambda']:.4g} $\\lambda$, $\\alpha$ = {onset['alpha']:g}: {replicas}", fontsize=10)
     save(fig, folder, "amplitude_curve.png")
 
 
