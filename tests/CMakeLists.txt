@@ -8,7 +8,9 @@ function(zerog_gtest name label)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;PROPERTIES" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS})
-  gtest_discover_tests(${name} PROPERTIES LABELS ${label} ${ARG_PROPERTIES})
+  # Test names without the parameter values (NO_PRETTY_VALUES): a name with spaces has no
+  # entry ctest can read in its cost data, so it would never be scheduled by its length.
+  gtest_discover_tests(${name} NO_PRETTY_VALUES PROPERTIES LABELS ${label} ${ARG_PROPERTIES})
 endfunction()
 
 # core/ (no PETSc), the particle onset criterion.
@@ -73,8 +75,10 @@ set_tests_properties(replicas_mpi PROPERTIES LABELS integration RESOURCE_LOCK mp
 
 if(ZEROG_WITH_CONTINUUM)
   # The continuum base state and its stability (PETSc, SLEPc, SUNDIALS); one executable, as each starts MPI.
+  # Each test is a singleton MPI process, as the program's end-to-end tests are: they run side by
+  # side; only the mpirun tests hold the `mpi` lock (and both of ctest's slots).
   zerog_gtest(test_continuum integration SOURCES test_base_state.cpp test_stability.cpp test_flow.cpp test_grad13.cpp
-              LIBS zerog_continuum Eigen3::Eigen GTest::gtest PROPERTIES RESOURCE_LOCK mpi)
+              LIBS zerog_continuum Eigen3::Eigen GTest::gtest)
   add_test(NAME base_state_mpi COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi_basestate.sh $<TARGET_FILE:zerog>
            ${PROJECT_SOURCE_DIR}/cases/large-alpha0.9-alphaw0.6.toml ${CMAKE_CURRENT_BINARY_DIR}/mpi_work)
   set_tests_properties(base_state_mpi PROPERTIES LABELS integration RESOURCE_LOCK mpi PROCESSORS 2)
