@@ -16,12 +16,11 @@
 #include "zerog/core/output.hpp"
 #include "zerog/core/run_identity.hpp"
 #include "zerog/coupling/onset.hpp"
+#include "point_folders.hpp"
 
 namespace zerog::coupling {
 namespace fs = std::filesystem;
 namespace {
-
-constexpr const char* kFailedFile = "failed.json";
 
 /// A column: its points by decreasing alpha_w (the order the branch is followed in).
 struct Column {
@@ -74,9 +73,9 @@ std::optional<nlohmann::json> finished_point(const fs::path& folder, const Case&
 /// same start fails again, so it is reported, not retried).
 std::optional<nlohmann::json> failed_point(const fs::path& folder, const Case& c) {
   std::error_code ec;
-  if (!fs::exists(folder / kFailedFile, ec)) return std::nullopt;
+  if (!fs::exists(folder / kFailedRecord, ec)) return std::nullopt;
   try {
-    auto f = read_json(folder / kFailedFile);
+    auto f = read_json(folder / kFailedRecord);
     if (f["parameters"] == c.parameters) return f;
   } catch (const InputError&) {
   }
@@ -254,7 +253,7 @@ void run_continuum_columns(const SweepPlan& plan, const fs::path& out, int rank,
       }
       if (!stale.empty()) say(fmt::format("alpha_w = {:g}: solving again: {}", point.alpha_w, stale));
       std::error_code ec;
-      fs::remove(folder / kFailedFile, ec);
+      fs::remove(folder / kFailedRecord, ec);
       const auto started = std::chrono::steady_clock::now();
       nlohmann::json start = {{"from", "solver"}}, branch_end = nullptr;
       std::optional<continuum::FlowSolution> solution;
@@ -281,7 +280,7 @@ void run_continuum_columns(const SweepPlan& plan, const fs::path& out, int rank,
         }
       }
       if (!solution) {
-        write_json_atomically(folder / kFailedFile, {{"parameters", c.parameters}, {"failure", failure},
+        write_json_atomically(folder / kFailedRecord, {{"parameters", c.parameters}, {"failure", failure},
                                                      {"branch_end", branch_end}});
         say(fmt::format("alpha_w = {:g}: no steady state: {}", point.alpha_w, failure));
         continue;

@@ -28,7 +28,6 @@ namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kDeltaChi2 = 4.0;     // the shape intervals: chi^2 within 4 of its minimum
 constexpr double kAcceptable = 0.01;   // a fit with p below this is rejected
-constexpr const char* kFailedFile = "failed.json";
 constexpr double kBetaLow = 0.05, kBetaHigh = 5;          // the thresholdless exponent's range
 constexpr double kExponentLow = 0.2, kExponentHigh = 5;   // the power-law threshold's exponent range
 
@@ -348,7 +347,7 @@ void run_onset_points(const OnsetPlan& plan, const fs::path& out, bool overwrite
   for (std::size_t k = 0; k < plan.alpha_w.size(); ++k) {
     const fs::path folder = onset_point_folder(out, plan.alpha_w[k]);
     std::error_code ec;
-    to_run += overwrite || !(fs::exists(folder / "summary.json", ec) || fs::exists(folder / kFailedFile, ec));
+    to_run += overwrite || !(fs::exists(folder / "summary.json", ec) || fs::exists(folder / kFailedRecord, ec));
   }
   // After each point: how many are done, the time so far and the time left at this rate.
   auto report = [&](double alpha_w) {
@@ -363,9 +362,9 @@ void run_onset_points(const OnsetPlan& plan, const fs::path& out, bool overwrite
     const fs::path folder = onset_point_folder(out, plan.alpha_w[k]);
     const int replicas = plan.replicas_of(k);
     std::error_code ec;
-    if (overwrite) fs::remove(folder / kFailedFile, ec);
+    if (overwrite) fs::remove(folder / kFailedRecord, ec);
     // Combined already, or failed (inelastic collapse, ...): reported, not rerun.
-    if (!overwrite && (fs::exists(folder / "summary.json", ec) || fs::exists(folder / kFailedFile, ec))) continue;
+    if (!overwrite && (fs::exists(folder / "summary.json", ec) || fs::exists(folder / kFailedRecord, ec))) continue;
     const Case c = onset_point_case(plan, plan.alpha_w[k]);
     if (progress)
       fmt::print(stderr, "zerog onset: rank {}: point {} of {}: alpha_w = {:g}\n", rank, k + 1, plan.alpha_w.size(),
@@ -393,7 +392,7 @@ void run_onset_points(const OnsetPlan& plan, const fs::path& out, bool overwrite
       }
     } catch (const RuntimeFailure& e) {
       if (std::string(e.what()).find("interrupted by signal") != std::string::npos) throw;
-      write_json_atomically(folder / kFailedFile, {{"failure", e.what()}, {"parameters", c.parameters}});
+      write_json_atomically(folder / kFailedRecord, {{"failure", e.what()}, {"parameters", c.parameters}});
       if (progress) fmt::print(stderr, "zerog onset: rank {}: alpha_w = {:g} failed: {}\n", rank, plan.alpha_w[k], e.what());
     }
     report(plan.alpha_w[k]);
@@ -409,8 +408,8 @@ nlohmann::json aggregate_onset(const OnsetPlan& plan, const fs::path& out) {
     const fs::path folder = onset_point_folder(out, aw);
     const Case c = onset_point_case(plan, aw);
     std::error_code ec;
-    if (fs::exists(folder / kFailedFile, ec)) {
-      points.push_back({{"alpha_w", aw}, {"folder", folder.string()}, {"failure", read_json(folder / kFailedFile)["failure"]}});
+    if (fs::exists(folder / kFailedRecord, ec)) {
+      points.push_back({{"alpha_w", aw}, {"folder", folder.string()}, {"failure", read_json(folder / kFailedRecord)["failure"]}});
       continue;
     }
     const auto s = fs::exists(folder / "summary.json", ec) ? read_json(folder / "summary.json")

@@ -16,7 +16,7 @@ PointFolders::PointFolders(std::string command, fs::path out, bool rerun_changed
 
 nlohmann::json PointFolders::recorded_identity(const fs::path& folder) {
   std::error_code ec;
-  for (const char* file : {kPointRecord, "summary.json", "failed.json"}) {
+  for (const char* file : {kPointRecord, "summary.json", kFailedRecord}) {
     if (!fs::exists(folder / file, ec)) continue;
     try {
       const auto j = read_json(folder / file);

@@ -11,6 +11,9 @@
 
 namespace zerog::coupling {
 
+/// A point folder's record of a run that failed (its failure and case), for onset and both sweeps.
+inline constexpr const char* kFailedRecord = "failed.json";
+
 class PointFolders {
  public:
   /// `command` names the messages ("onset", "sweep"); with `rerun_changed`, folders of other

@@ -58,9 +58,9 @@ std::optional<nlohmann::json> finished_summary(const fs::path& folder) {
 /// Why a point failed (failed.json), if it did: such a point is reported, not rerun.
 std::optional<std::string> failure_of(const fs::path& folder) {
   std::error_code ec;
-  if (!fs::exists(folder / "failed.json", ec)) return std::nullopt;
+  if (!fs::exists(folder / kFailedRecord, ec)) return std::nullopt;
   try {
-    return read_json(folder / "failed.json").value("failure", "unknown failure");
+    return read_json(folder / kFailedRecord).value("failure", "unknown failure");
   } catch (const InputError&) {
     return std::nullopt;  // damaged record: rerun the point
   }
@@ -274,7 +274,7 @@ void run_sweep_points(const SweepPlan& plan, const fs::path& out, int rank, int 
         failure = attempt(true);
       }
       if (failure) {
-        write_json_atomically(folder / "failed.json", {{"failure", *failure}, {"parameters", c.parameters}});
+        write_json_atomically(folder / kFailedRecord, {{"failure", *failure}, {"parameters", c.parameters}});
         if (progress) fmt::print(stderr, "zerog sweep: rank {}: point {} failed: {}\n", rank, p.name, *failure);
       }
     }
