@@ -305,6 +305,48 @@ TEST(Flow, FixedWallsReturnTheBaseStateInBothBoxes) {
   }
 }
 
+TEST(Flow, NewtonFromAStartBeyondTheFoldGivesUpWhenStalled) {
+  // Fixed-wall Navier-Stokes at 36 lambda, alpha = 0.9, on 16^2: the steady states end
+  // between alpha_w = 0.8 and 0.6 (the continuum sweep's branch-end test). Newton at 0.6 from
+  // the state at 0.8 fails; with give_up_when_stalled it stops once |F| no longer halves over
+  // kStallIterations iterations. Where it converges (0.78 from 0.8), it converges as without.
+  auto at = [](double alpha_w) {
+    return flow_case("[physics]\nL_over_lambda = 36\nalpha = 0.9\nalpha_w = " + std::to_string(alpha_w) + "\n");
+  };
+  const FlowGrid g{16, 16};
+  std::vector<double> start;  // the state at 0.8, followed from alpha_w = 1 (the direct solve stalls at 0.77)
+  for (double alpha_w : {1.0, 0.9, 0.8}) {
+    const Case c = at(alpha_w);
+    start = solve_flow(FlowProblem::from_case(c), c, g, start.empty() ? nullptr : &start).q;
+  }
+  // The Newton iterations of the solve from the start, before any fallback.
+  auto first_newton = [&](double alpha_w, bool give_up, std::vector<double>* q) {
+    const Case c = at(alpha_w);
+    int iterations = 0;
+    bool fell_back = false;
+    const FlowProgress count = [&](const std::string& line) {
+      if (line.find("failed") != std::string::npos) fell_back = true;
+      if (!fell_back && line.rfind("Newton", 0) == 0) ++iterations;
+    };
+    try {
+      auto flow = solve_flow(FlowProblem::from_case(c), c, g, &start, count, {.give_up_when_stalled = give_up});
+      if (q) *q = std::move(flow.q);
+    } catch (const zerog::RuntimeFailure&) {
+      EXPECT_EQ(q, nullptr) << "alpha_w = " << alpha_w;
+    }
+    return iterations;
+  };
+  const int stalled = first_newton(0.6, true, nullptr), full = first_newton(0.6, false, nullptr);
+  std::vector<double> with_rule, without_rule;
+  const int near_with = first_newton(0.78, true, &with_rule), near_without = first_newton(0.78, false, &without_rule);
+  std::printf("Newton iterations at alpha_w = 0.6 from 0.8: %d giving up when stalled, %d without; at 0.78: %d, %d\n",
+              stalled, full, near_with, near_without);
+  EXPECT_LT(stalled, full);
+  EXPECT_GT(stalled, kStallIterations);
+  EXPECT_EQ(near_with, near_without);
+  EXPECT_EQ(with_rule, without_rule);
+}
+
 TEST(Flow, ElasticGasBetweenEqualThermalWallsIsUniformWithKineticWalls) {
   const Case c = flow_case("[physics]\nL_over_lambda = 4\nalpha = 1\nalpha_w = 1\n[continuum]\nwalls = \"kinetic\"\n");
   const FlowGrid g{16, 16};

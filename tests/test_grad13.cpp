@@ -325,11 +325,12 @@ struct Flow1D {
   FlowGrid grid;
   FlowSolution flow;
 };
-Flow1D solve_1d(const std::string& case_text, int ny) {
+Flow1D solve_1d(const std::string& case_text, int ny, FlowFallbacks fallbacks = FlowFallbacks::all,
+                const FlowProgress& progress = {}) {
   const Case c = parse_case(case_text, "t");
   const auto p = FlowProblem::from_case(c);
   const auto g = p.grid({4, ny});
-  return {g, solve_flow(p, c, g)};
+  return {g, solve_flow(p, c, g, nullptr, progress, {fallbacks})};
 }
 
 TEST(Grad13, ElasticFourierFlowHasTheKineticJumpAndNoNormalStress) {
@@ -682,21 +683,39 @@ TEST(R13, StrongWallLayerIsFoundThroughTheCoarserGrid) {
   // alpha = 0.7 between thermal walls 15 lambda apart (the wall gas four times the centre's
   // temperature): on 60 cells Newton from the Navier-Stokes flow stalls, with and without the
   // continuation in the sidewall loss; the state of 30 cells, interpolated, converges. It is
-  // that state refined: the centre temperatures agree within 1e-3.
-  auto centre_temperature = [](int ny, double& residual) {
+  // that state refined: the centre temperatures agree within 1e-3. Without the continuation
+  // (FlowFallbacks::without_sidewall_continuation, a continuum sweep's restart) the solver
+  // goes straight to the coarser grid, to the same state.
+  auto centre_temperature = [](int ny, double& residual, FlowFallbacks fallbacks, std::vector<std::string>* said) {
     const auto [g, flow] = solve_1d(
         "[physics]\nL_over_lambda = 15\npacking_fraction = 1e-3\nalpha = 0.7\n[walls]\nx = \"periodic\"\n"
         "y = \"thermal\"\n[continuum]\nwalls = \"kinetic\"\nmodel = \"r13\"\n",
-        ny);
+        ny, fallbacks, [&](const std::string& line) {
+          if (said) said->push_back(line);
+        });
     residual = flow.residual;
     return 0.5 * (flow.q[g.index(kT, 0, ny / 2 - 1)] + flow.q[g.index(kT, 0, ny / 2)]);
   };
-  double coarse_residual = 0, fine_residual = 0;
-  const double coarse = centre_temperature(30, coarse_residual), fine = centre_temperature(60, fine_residual);
-  std::printf("centre T: %.6f on 30 cells, %.6f on 60 (residuals %.1e, %.1e)\n", coarse, fine, coarse_residual,
-              fine_residual);
+  auto continued = [](const std::vector<std::string>& said) {
+    return std::count_if(said.begin(), said.end(),
+                         [](const std::string& line) { return line.find("sidewall loss") != std::string::npos; });
+  };
+  double coarse_residual = 0, fine_residual = 0, direct_residual = 0;
+  std::vector<std::string> with_continuation, without_continuation;
+  const double coarse = centre_temperature(30, coarse_residual, FlowFallbacks::all, nullptr);
+  const double fine = centre_temperature(60, fine_residual, FlowFallbacks::all, &with_continuation);
+  const double direct = centre_temperature(60, direct_residual, FlowFallbacks::without_sidewall_continuation,
+                                           &without_continuation);
+  std::printf("centre T: %.6f on 30 cells, %.6f on 60 (residuals %.1e, %.1e); %.6f on 60 without the continuation "
+              "(%zu progress lines against %zu)\n",
+              coarse, fine, coarse_residual, fine_residual, direct, without_continuation.size(),
+              with_continuation.size());
   EXPECT_LT(fine_residual, 1e-8);
   EXPECT_NEAR(fine / coarse, 1.0, 1e-3);
+  EXPECT_GT(continued(with_continuation), 0);
+  EXPECT_EQ(continued(without_continuation), 0);
+  EXPECT_LT(direct_residual, 1e-8);
+  EXPECT_NEAR(direct / fine, 1.0, 1e-9);
 }
 
 TEST(R13, WellPosedAboutAStateWithNormalStressDifferences) {

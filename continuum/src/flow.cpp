@@ -49,6 +49,14 @@ class SteadySolver {
 
   FlowProblem& problem() { return op_.problem(); }
 
+  /// FlowSolveOptions::give_up_when_stalled for the solves that follow.
+  void give_up_when_stalled(bool on) {
+    if (on)
+      check(SNESSetConvergenceTest(snes_, stall_test, this, nullptr), "SNESSetConvergenceTest");
+    else
+      check(SNESSetConvergenceTest(snes_, SNESConvergedDefault, nullptr, nullptr), "SNESSetConvergenceTest");
+  }
+
   /// Newton from q; on success q holds the solution.
   bool solve(std::vector<double>& q, FlowSolution& counts) {
     for (PetscInt r = op_.start(); r < op_.end(); ++r)
@@ -95,6 +103,18 @@ class SteadySolver {
     return 0;
   }
 
+  static PetscErrorCode stall_test(SNES snes, PetscInt iteration, PetscReal xnorm, PetscReal step, PetscReal fnorm,
+                                   SNESConvergedReason* reason, void* context) {
+    auto& norms = static_cast<SteadySolver*>(context)->norms_;
+    PetscCall(SNESConvergedDefault(snes, iteration, xnorm, step, fnorm, reason, nullptr));
+    if (iteration == 0) norms.clear();
+    norms.push_back(fnorm);
+    if (*reason == SNES_CONVERGED_ITERATING && iteration >= kStallIterations &&
+        fnorm > 0.5 * norms[static_cast<std::size_t>(iteration - kStallIterations)])
+      *reason = SNES_DIVERGED_LOCAL_MIN;
+    return 0;
+  }
+
   static PetscErrorCode monitor_callback(SNES, PetscInt iteration, PetscReal norm, void* context) {
     auto& self = *static_cast<SteadySolver*>(context);
     self.progress_(fmt::format("Newton {}: residual {:.3e}", iteration, norm));
@@ -111,6 +131,7 @@ class SteadySolver {
   Mat J_ = nullptr;
   Vec x_ = nullptr, f_ = nullptr;
   SNES snes_ = nullptr;
+  std::vector<PetscReal> norms_;  // |F| by iteration of the solve under way (stall_test)
 };
 
 /// Continuation in one parameter s from 0 (q solves the problem there) to 1: `set(s)`
@@ -160,7 +181,7 @@ std::optional<FlowGrid> half_grid(const FlowProblem& p, const FlowGrid& g) {
 }  // namespace
 
 FlowSolution solve_flow(const FlowProblem& p, const Case& c, const FlowGrid& g, const std::vector<double>* start,
-                        const FlowProgress& progress) {
+                        const FlowProgress& progress, const FlowSolveOptions& options) {
   auto say = [&](const std::string& what) {
     if (progress) progress(what);
   };
@@ -187,7 +208,8 @@ FlowSolution solve_flow(const FlowProblem& p, const Case& c, const FlowGrid& g, 
   if (p.info().starts_from_navier_stokes && !start) {
     // From the steady Navier-Stokes flow with the same walls: its stress and heat flux are
     // the 13-moment unknowns to first order in the Knudsen number. Where Newton fails from
-    // there: from the flow without sidewall loss and gravity, continued in both.
+    // there: from the flow without sidewall loss and gravity, continued in both (unless
+    // options.fallbacks skips it), then from the flow on the grid half as fine.
     auto from_navier_stokes = [&](const FlowProblem& at) {
       FlowProblem ns = at;
       ns.model = FlowModel::navier_stokes;
@@ -199,44 +221,48 @@ FlowSolution solve_flow(const FlowProblem& p, const Case& c, const FlowGrid& g, 
     std::vector<double> q = from_navier_stokes(p);
     say(fmt::format("{} from the Navier-Stokes flow", p.info().label));
     SteadySolver solver(p, g, q, progress);
-    if (!solver.solve(q, solution)) {
+    if (solver.solve(q, solution)) return finish(solver, q);
+    const bool continuation = options.fallbacks == FlowFallbacks::all;
+    if (continuation) {
       say(fmt::format("{} failed; from the flow without sidewall loss and gravity", p.info().label));
       FlowProblem start_problem = p;
       start_problem.alpha_w = 1, start_problem.gravity = 0;
       q = from_navier_stokes(start_problem);
       solver.problem() = start_problem;
-      if (!solver.solve(q, solution)) {
-        // Mesh sequencing: the state of the grid half as fine, interpolated onto this one.
-        const auto coarse = half_grid(p, g);
-        if (!coarse)
-          throw RuntimeFailure(fmt::format("no steady {} state found: Newton from the Navier-Stokes flow fails even "
-                                           "without sidewall loss and gravity",
-                                           p.info().label));
-        say(fmt::format("that failed too; {} on {}x{} cells first (mesh sequencing)", p.info().label, coarse->nx,
-                        coarse->ny));
-        const auto first = solve_flow(p, c, *coarse, nullptr, progress);
-        add_counts(solution, first);
-        q = flow_start_from(g, flow_fields(p, c, *coarse, first.q), "the flow on the coarser grid");
-        say(fmt::format("{} on {}x{} cells from it", p.info().label, g.nx, g.ny));
-        SteadySolver fine(p, g, q, progress);  // a new one: a failed factorisation stays with its KSP
-        if (!fine.solve(q, solution))
-          throw RuntimeFailure(fmt::format("no steady {} state found: Newton fails from the Navier-Stokes flow, even "
-                                           "without sidewall loss and gravity, and from the flow on {}x{} cells",
-                                           p.info().label, coarse->nx, coarse->ny));
-        return finish(fine, q);
+      if (solver.solve(q, solution)) {
+        const double loss = 1 - p.alpha_w * p.alpha_w;
+        continue_to_one(
+            solver, q, solution, [&](FlowProblem& r, double s) { r.alpha_w = std::sqrt(1 - s * loss); },
+            "the sidewall loss (1 - alpha_w^2)", progress);
+        continue_in_gravity(solver, q);
+        return finish(solver, q);
       }
-      const double loss = 1 - p.alpha_w * p.alpha_w;
-      continue_to_one(
-          solver, q, solution, [&](FlowProblem& r, double s) { r.alpha_w = std::sqrt(1 - s * loss); },
-          "the sidewall loss (1 - alpha_w^2)", progress);
-      continue_in_gravity(solver, q);
     }
-    return finish(solver, q);
+    const std::string tried = continuation ? "from the Navier-Stokes flow, even without sidewall loss and gravity"
+                                           : "from the Navier-Stokes flow";
+    // Mesh sequencing: the state of the grid half as fine, interpolated onto this one.
+    const auto coarse = half_grid(p, g);
+    if (!coarse)
+      throw RuntimeFailure(fmt::format("no steady {} state found: Newton fails {}", p.info().label, tried));
+    say(fmt::format("that failed too; {} on {}x{} cells first (mesh sequencing)", p.info().label, coarse->nx,
+                    coarse->ny));
+    const auto first = solve_flow(p, c, *coarse, nullptr, progress, {options.fallbacks, false});
+    add_counts(solution, first);
+    q = flow_start_from(g, flow_fields(p, c, *coarse, first.q), "the flow on the coarser grid");
+    say(fmt::format("{} on {}x{} cells from it", p.info().label, g.nx, g.ny));
+    SteadySolver fine(p, g, q, progress);  // a new one: a failed factorisation stays with its KSP
+    if (!fine.solve(q, solution))
+      throw RuntimeFailure(fmt::format("no steady {} state found: Newton fails {}, and from the flow on {}x{} cells",
+                                       p.info().label, tried, coarse->nx, coarse->ny));
+    return finish(fine, q);
   }
   std::vector<double> q = start ? *start : flow_base_state(p, c, g);
   say(fmt::format("{} on {}x{} cells from {}", p.info().label, g.nx, g.ny, start ? "the given start" : "the base state"));
   SteadySolver solver(p, g, q, progress);
-  if (!solver.solve(q, solution)) {
+  solver.give_up_when_stalled(start && options.give_up_when_stalled);
+  const bool solved = solver.solve(q, solution);
+  solver.give_up_when_stalled(false);
+  if (!solved) {
     if (p.info().starts_from_navier_stokes)  // the fixed-wall path below is Navier-Stokes's
       throw RuntimeFailure(fmt::format("no steady {} state found: Newton fails from the given start", p.info().label));
     // From the state q solves: fixed walls (kinetic strength 0) and no gravity.

@@ -97,8 +97,8 @@ constexpr double kAmplitudeRoundOff = 1e-9;
 constexpr double kLeastStep = 1e-3;
 
 /// Follows the branch from the state `q` at alpha_w = `from` to the point's alpha_w by
-/// natural continuation: the whole step first, halved where Newton fails and lengthened
-/// again after a success. Returns the solution at the point, or nothing, with `end_at` the
+/// natural continuation: the whole step first, halved where Newton fails (or stalls) and
+/// lengthened again after a success. Returns the solution at the point, or nothing, with `end_at` the
 /// last alpha_w reached (the branch ends between it and the next step: a fold, or a jump).
 std::optional<continuum::FlowSolution> follow_branch(const SweepPlan& plan, const SweepPoint& point, std::vector<double> q,
                                                      double from, double& end_at, int& steps) {
@@ -112,7 +112,7 @@ std::optional<continuum::FlowSolution> follow_branch(const SweepPlan& plan, cons
     const auto problem = continuum::FlowProblem::from_case(c);
     const auto grid = problem.grid(c.continuum.grid);
     try {
-      auto solution = continuum::solve_flow(problem, c, grid, &q);
+      auto solution = continuum::solve_flow(problem, c, grid, &q, {}, {.give_up_when_stalled = true});
       ++steps;
       if (next == point.alpha_w) return solution;
       at = next, q = std::move(solution.q);
@@ -235,6 +235,10 @@ void run_continuum_columns(const SweepPlan& plan, const fs::path& out, int rank,
                     column.L_over_lambda, column.alpha, column.points.size()));
     std::optional<std::vector<double>> neighbour;  // the last converged state up the column
     double neighbour_alpha_w = 0;
+    bool below_branch_end = false;  // solve_flow's continuation from alpha_w = 1 would retrace the column
+    auto note_branch_end = [&](const nlohmann::json& record) {
+      if (!record["branch_end"].is_null()) below_branch_end = true;
+    };
     for (const auto& point : column.points) {
       const Case c = point_case(plan, point);
       const fs::path folder = out / "points" / point.name;
@@ -243,11 +247,13 @@ void run_continuum_columns(const SweepPlan& plan, const fs::path& out, int rank,
       const auto grid = problem.grid(c.continuum.grid);
       std::string stale;
       if (const auto done = finished_point(folder, c, options.nev, stale)) {
+        note_branch_end(*done);
         neighbour = state_of(folder, grid), neighbour_alpha_w = point.alpha_w;
         say(fmt::format("alpha_w = {:g}: finished, kept", point.alpha_w));
         continue;
       }
-      if (failed_point(folder, c)) {
+      if (const auto failed = failed_point(folder, c)) {
+        note_branch_end(*failed);
         say(fmt::format("alpha_w = {:g}: failed before (failed.json), not retried", point.alpha_w));
         continue;
       }
@@ -267,14 +273,17 @@ void run_continuum_columns(const SweepPlan& plan, const fs::path& out, int rank,
         } else {
           branch_end = {{"from_alpha_w", neighbour_alpha_w}, {"last_alpha_w", end_at}};
           neighbour.reset();  // the branch is over: the points below start afresh
+          below_branch_end = true;
           say(fmt::format("alpha_w = {:g}: the branch from alpha_w = {:g} ends after {:.6g} (Newton fails on steps "
-                          "below {:g}); solving directly",
+                          "below {:g}); solving directly, without the continuation from alpha_w = 1",
                           point.alpha_w, neighbour_alpha_w, end_at, kLeastStep));
         }
       }
       if (!solution) {
         try {
-          solution = continuum::solve_flow(problem, c, grid);
+          solution = continuum::solve_flow(problem, c, grid, nullptr, {},
+                                           {below_branch_end ? continuum::FlowFallbacks::without_sidewall_continuation
+                                                             : continuum::FlowFallbacks::all});
         } catch (const RuntimeFailure& e) {
           failure = e.what();
         }

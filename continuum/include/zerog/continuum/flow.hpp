@@ -26,11 +26,28 @@ struct FlowSolution {
 /// start and continuation step (one line each, without a newline).
 using FlowProgress = std::function<void(const std::string&)>;
 
+/// Which fallbacks solve_flow takes for the 13-moment models when Newton fails from the
+/// Navier-Stokes flow: the flow without sidewall loss continued in it, then mesh sequencing
+/// (`all`); or mesh sequencing only. A continuum sweep restarting a column below the end of
+/// its branch skips the continuation: it retraces the column's own, to the same end.
+enum class FlowFallbacks { all, without_sidewall_continuation };
+
+struct FlowSolveOptions {
+  FlowFallbacks fallbacks = FlowFallbacks::all;
+  /// Newton from the given start gives up once its residual has fallen by less than half over
+  /// kStallIterations iterations. For a continuation step from a nearby state: where it
+  /// converges it does so in a few iterations; one that stalls sits at a local minimum of |F|
+  /// beyond a fold, where the full 50 iterations only cost time.
+  bool give_up_when_stalled = false;
+};
+constexpr int kStallIterations = 4;
+
 /// Collective on PETSC_COMM_WORLD. `start`: the initial state (default: flow_base_state;
 /// for the 13-moment models the Navier-Stokes flow, and with a start nothing else is tried).
 /// Throws RuntimeFailure, with the last parameters reached, when no steady state is found.
 FlowSolution solve_flow(const FlowProblem& p, const Case& c, const FlowGrid& g,
-                        const std::vector<double>* start = nullptr, const FlowProgress& progress = {});
+                        const std::vector<double>* start = nullptr, const FlowProgress& progress = {},
+                        const FlowSolveOptions& options = {});
 
 /// An earlier flow's fields (flow.h5 of zerog flow, any grid, box or model) as the unknowns
 /// of grid g, for a Newton start: bilinear in the box's fractional coordinates (clamped to

@@ -7,7 +7,9 @@
 //   halved where Newton fails. Where the step falls below 1e-3 the branch ends (a fold, or
 //   a jump): recorded as `branch_end` with the last alpha_w reached, and the point (and
 //   those below it, until one converges) is solved from the solver's own starts (the base
-//   state, continuation): the column goes on on whatever steady state they find (`restart`).
+//   state; for the 13-moment models the Navier-Stokes flow and mesh sequencing, but not the
+//   continuation in alpha_w from 1, which would retrace the column to the same end): the
+//   column goes on on whatever steady state they find (`restart`).
 // - Where the leading growth rate changes sign between neighbours, the column records a
 //   `crossing`: the alpha_w where it is zero, by linear interpolation, and whether the state
 //   loses or gains stability as alpha_w falls.
