@@ -10,8 +10,13 @@ zerog onset) with each continuum model's curve along its followed branch over th
   python3 scripts/onset_side_by_side.py --table BOX MODEL=COMPARE_DIR ...
       writes docs/data/onset_side_by_side_BOX.csv from `zerog compare SWEEP_DIR
       CONTINUUM_SWEEP_DIR` folders of one particle map (MODEL: ns, r13; per alpha both sides' verdicts, the
-      continuum's stability crossings, the amplitude ratio at alpha_w = 0.7, where the
-      patterns differ); docs/onset.md renders it (scripts/doc_tables.py);
+      continuum's stability crossings and branch ends, the amplitude ratio at alpha_w = 0.7,
+      where the patterns differ); docs/onset.md renders it (scripts/doc_tables.py);
+  python3 scripts/onset_side_by_side.py --maps-table BOX:MODEL:GRID:SECONDS=DIR ...
+      writes docs/data/onset_continuum_maps.csv, one row per continuum map (a
+      `zerog sweep --continuum` folder and the wall time it took on two ranks, as measured):
+      points converged and failed, followed from the neighbour, branch ends, crossings,
+      unstable states, the points' own seconds and Newton iterations;
   python3 scripts/onset_side_by_side.py --adaptive-table ONSET_JSON PATTERN
       writes docs/data/onset_large_alpha1_adaptive.csv (replicas and A per alpha_w) from the
       onset.json of an adaptive onset (docs/data/figures/onset_large_alpha1_adaptive/);
@@ -89,10 +94,11 @@ def side_by_side_table(box, pairs):
         for m in models:
             c = next(c for c in results[m]["columns"] if c["alpha"] == alpha)
             crossings = "; ".join(f"{e['as_alpha_w_falls']} near {e['alpha_w_th']:.2f}" for e in c["continuum_crossings"])
+            ends = "; ".join(f"after {e['last_alpha_w']:.3f}" for e in c["continuum_branch_ends"])
             curve = next(k for k in results[m]["curves"] if k["alpha"] == alpha and k["pattern"] == pattern)
             ratio = next((p["ratio"] for p in curve["points"] if abs(p["alpha_w"] - 0.7) < 1e-9), None)
             differ = sum(1 for d in c["patterns_differ"])
-            row += [c["continuum"].get(pattern, "-"), crossings or "none",
+            row += [c["continuum"].get(pattern, "-"), crossings or "none", ends or "none",
                     "-" if ratio is None else f"{ratio:.2f}", str(differ)]
         rows.append(row)
     target = os.path.join(DATA, f"onset_side_by_side_{box}.csv")
@@ -100,8 +106,33 @@ def side_by_side_table(box, pairs):
         w = csv.writer(f)
         w.writerow(["alpha", f"particles: verdict ({pattern})"] +
                    [f"{MODELS[m]}: {k}" for m in models for k in
-                    (f"verdict ({pattern})", "stability crossings", f"ratio at alpha_w = 0.7 ({pattern})",
+                    (f"verdict ({pattern})", "stability crossings", "branch ends",
+                     f"ratio at alpha_w = 0.7 ({pattern})",
                      "points where the strongest pattern differs")])
+        w.writerows(rows)
+    print(target)
+
+
+def maps_table(pairs):
+    rows = []
+    for pair in pairs:
+        key, folder = pair.split("=", 1)
+        box, model, grid, seconds = key.split(":")
+        sweep = json.load(open(os.path.join(folder, "continuum_sweep.json")))
+        done = [p for p in sweep["points"] if "failure" not in p]
+        events = [e["kind"] for c in sweep["columns"] for e in c["events"]]
+        rows.append([box, sweep["model_label"], f"{grid}^2", str(len(sweep["points"])), str(len(done)),
+                     str(len(sweep["points"]) - len(done)),
+                     str(sum(1 for p in done if p["start"]["from"] == "neighbour")),
+                     str(events.count("branch_end")), str(events.count("crossing")),
+                     str(sum(1 for p in done if p["stable"] is False)), seconds,
+                     f"{sum(p['point_seconds'] for p in done):.0f}", str(sum(p["newton_iterations"] for p in done))])
+    target = os.path.join(DATA, "onset_continuum_maps.csv")
+    with open(target, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["box", "model", "grid", "points", "converged", "no steady state", "followed from the neighbour",
+                    "branch ends", "crossings", "unstable states", "wall time on two ranks [s]",
+                    "converged points' own seconds", "Newton iterations"])
         w.writerows(rows)
     print(target)
 
@@ -154,6 +185,9 @@ def draw():
 
 
 if __name__ == "__main__":
+    if len(sys.argv) >= 3 and sys.argv[1] == "--maps-table":
+        maps_table(sys.argv[2:])
+        sys.exit(0)
     if len(sys.argv) == 4 and sys.argv[1] == "--adaptive-table":
         adaptive_table(sys.argv[2], sys.argv[3])
         sys.exit(0)

@@ -134,57 +134,74 @@ fs::path refinement_file(const fs::path& out, const Column& column) {
 
 /// The discretisation error of a column's amplitudes, measured once: its strongest flow
 /// solved again on the grid of half the cells (from the fine state), both grids' amplitudes
-/// on the particle bins. Kept in refinement_file; nothing where the column has no flow or
-/// the coarse grid is below the model's least.
+/// on the particle bins; where that coarse solve fails, the next strongest flows (up to
+/// kRefinementTries in all). Kept in refinement_file with the strongest point's case (the
+/// column's identity on resume); nothing where the column has no flow or the coarse grid is
+/// below the model's least.
+constexpr int kRefinementTries = 3;
 void refine_column(const SweepPlan& plan, const Column& column, const fs::path& out, int nev,
                    const std::function<void(const std::string&)>& say) {
   const fs::path file = refinement_file(out, column);
   std::error_code ec;
-  const SweepPoint* strongest = nullptr;
-  double largest = 0;
-  nlohmann::json fine;
+  std::vector<std::pair<double, const SweepPoint*>> flows;  // (largest |A|, point), strongest first
+  std::map<const SweepPoint*, nlohmann::json> summaries;
   for (const auto& point : column.points) {
     std::string stale;
     const auto s = finished_point(out / "points" / point.name, point_case(plan, point), nev, stale);
     if (!s) continue;
+    double largest = 0;
     for (const auto& a : (*s)["bins"]["amplitudes"])
-      if (a["value"].is_number() && std::abs(a["value"].get<double>()) > largest)
-        largest = std::abs(a["value"].get<double>()), strongest = &point, fine = *s;
+      if (a["value"].is_number()) largest = std::max(largest, std::abs(a["value"].get<double>()));
+    if (largest > 1e-9) flows.emplace_back(largest, &point), summaries[&point] = *s;
   }
-  if (!strongest || largest <= 1e-9) return;
-  const Case c = point_case(plan, *strongest);
+  if (flows.empty()) return;
+  std::stable_sort(flows.begin(), flows.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+  const Case strongest = point_case(plan, *flows.front().second);
   if (fs::exists(file, ec)) {
     try {
       const auto kept = read_json(file);
-      if (kept["parameters"] == c.parameters) return;
+      if (kept.value("strongest_parameters", nlohmann::json()) == strongest.parameters) return;
     } catch (const InputError&) {
     }
   }
-  Case coarse = c;
-  coarse.continuum.grid = {c.continuum.grid[0] / 2, c.continuum.grid[1] / 2};
-  coarse.parameters["continuum"]["grid"] = coarse.continuum.grid;
-  const auto problem = continuum::FlowProblem::from_case(coarse);
-  const int least = problem.info().least_cells_between_walls;
-  if (coarse.continuum.grid[0] < least || coarse.continuum.grid[1] < least) return;
-  const auto grid = problem.grid(coarse.continuum.grid);
-  const auto start = continuum::flow_start_from_folder(grid, (out / "points" / strongest->name).string());
-  nlohmann::json record = {{"parameters", c.parameters}, {"point", strongest->name}, {"alpha_w", strongest->alpha_w},
-                           {"fine_grid", c.continuum.grid}, {"coarse_grid", coarse.continuum.grid},
-                           {"fine", fine["bins"]["amplitudes"]}};
-  try {
-    const auto solution = continuum::solve_flow(problem, coarse, grid, &start);
-    const FieldGrid bins{c.particles.grid[0], c.particles.grid[1], c.derived.L_sigma, c.derived.L_sigma,
-                         c.derived.lambda_sigma};
-    const auto d = continuum::flow_diagnostics(continuum::flow_on_bins(continuum::flow_fields(problem, coarse, grid, solution.q), bins));
-    record["coarse"] = amplitudes_json(d.amplitudes);
-  } catch (const RuntimeFailure& e) {
-    record["coarse"] = nullptr, record["failure"] = e.what();
+  nlohmann::json failures = nlohmann::json::array(), record;
+  for (std::size_t k = 0; k < flows.size() && k < static_cast<std::size_t>(kRefinementTries); ++k) {
+    const SweepPoint& point = *flows[k].second;
+    const Case c = point_case(plan, point);
+    Case coarse = c;
+    coarse.continuum.grid = {c.continuum.grid[0] / 2, c.continuum.grid[1] / 2};
+    coarse.parameters["continuum"]["grid"] = coarse.continuum.grid;
+    const auto problem = continuum::FlowProblem::from_case(coarse);
+    const int least = problem.info().least_cells_between_walls;
+    if (coarse.continuum.grid[0] < least || coarse.continuum.grid[1] < least) return;
+    const auto grid = problem.grid(coarse.continuum.grid);
+    const auto start = continuum::flow_start_from_folder(grid, (out / "points" / point.name).string());
+    record = {{"strongest_parameters", strongest.parameters}, {"parameters", c.parameters}, {"point", point.name},
+              {"alpha_w", point.alpha_w}, {"fine_grid", c.continuum.grid}, {"coarse_grid", coarse.continuum.grid},
+              {"fine", summaries[&point]["bins"]["amplitudes"]}, {"coarse", nullptr}};
+    try {
+      const auto solution = continuum::solve_flow(problem, coarse, grid, &start);
+      const FieldGrid bins{c.particles.grid[0], c.particles.grid[1], c.derived.L_sigma, c.derived.L_sigma,
+                           c.derived.lambda_sigma};
+      const auto d = continuum::flow_diagnostics(
+          continuum::flow_on_bins(continuum::flow_fields(problem, coarse, grid, solution.q), bins));
+      record["coarse"] = amplitudes_json(d.amplitudes);
+      break;
+    } catch (const RuntimeFailure& e) {
+      failures.push_back({{"point", point.name}, {"failure", e.what()}});
+    }
   }
+  record["failures"] = failures;  // the stronger flows whose coarse solve failed
   fs::create_directories(file.parent_path());
   write_json_atomically(file, record);
-  say(fmt::format("column L = {:g}, alpha = {:g}: grid refinement at alpha_w = {:g} ({}x{} against {}x{})",
-                  column.L_over_lambda, column.alpha, strongest->alpha_w, c.continuum.grid[0], c.continuum.grid[1],
-                  coarse.continuum.grid[0], coarse.continuum.grid[1]));
+  say(fmt::format("column L = {:g}, alpha = {:g}: grid refinement at alpha_w = {:g} ({}x{} against {}x{}){}",
+                  column.L_over_lambda, column.alpha, record["alpha_w"].get<double>(), record["fine_grid"][0].get<int>(),
+                  record["fine_grid"][1].get<int>(), record["coarse_grid"][0].get<int>(),
+                  record["coarse_grid"][1].get<int>(),
+                  failures.empty() ? ""
+                  : record["coarse"].is_null()
+                      ? fmt::format(": the coarse solve failed at the {} strongest flows", failures.size())
+                      : fmt::format(", after the coarse solve failed at the {} stronger", failures.size())));
 }
 
 /// Per pattern the relative discretisation error of the column's amplitudes from its grid

@@ -486,16 +486,19 @@ def plot_continuum_sweep(folder, sweep):
 
 def plot_side_by_side(folder, result):
     """zerog compare SWEEP_DIR CONTINUUM_SWEEP_DIR: per box and pattern the particle and
-    continuum amplitude maps and their ratio, with each side's onset marks; per box the
+    continuum amplitude maps and their ratio, with each side's onset marks and the continuum's
+    branch ends; per box the
     amplitude curves of both along alpha_w."""
     import numpy as np
 
     model = result["model_label"]
-    crossings = {}
+    crossings, ends = {}, {}
     for column in result["columns"]:
         for e in column["continuum_crossings"]:
             if e["as_alpha_w_falls"] == "loses stability":
                 crossings.setdefault(column["L_over_lambda"], []).append((column["alpha"], e["alpha_w_th"]))
+        for e in column["continuum_branch_ends"]:
+            ends.setdefault(column["L_over_lambda"], []).append((column["alpha"], e["last_alpha_w"]))
     for L in sorted({c["L_over_lambda"] for c in result["curves"]}):
         box = [c for c in result["curves"] if c["L_over_lambda"] == L]
         for pattern in sorted({c["pattern"] for c in box}):
@@ -527,6 +530,8 @@ def plot_side_by_side(folder, result):
                 if crossings.get(L) and key != "particles":
                     ax.plot(*zip(*crossings[L]), "D", color="purple", mfc="none", ms=8,
                             label=f"{model}: leading mode turns unstable")
+                if ends.get(L) and key != "particles":
+                    ax.plot(*zip(*ends[L]), "x", color="k", ms=9, label=f"{model}: followed branch ends")
                 ax.set_xlabel(r"$\alpha$")
                 ax.set_ylabel(r"$\alpha_w$")
                 ax.set_title(f"{title}", fontsize=9)
