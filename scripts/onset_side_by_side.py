@@ -164,19 +164,36 @@ def draw():
             x, v, e = zip(*shown)
             ax.errorbar(x, v, yerr=e, fmt="o", ms=4, capsize=2, color="k", label="particles (zerog onset)")
             for aw, value, _ in (p for p in curve if p[0] == 0):
-                ax.annotate(f"$\\alpha_w$ = 0: A = {value:.3f} (sidewall gliding, off scale)", (0.02, 0.03),
-                            xycoords="axes fraction", fontsize=7)
-            for model, style in (("ns", "-"), ("r13", "--")):
-                points = sorted((float(r["alpha_w"]), float(r["A"])) for r in continuum
-                                if r["box"] == box and r["model"] == model and float(r["alpha"]) == alpha)
-                if points:
-                    ax.plot(*zip(*points), style, lw=1.5, label=MODELS[model])
+                ax.annotate(f"$\\alpha_w$ = 0: A = {value:.3f} (sidewall gliding, off scale)", (0.98, 0.97),
+                            xycoords="axes fraction", ha="right", va="top", fontsize=7)
+            for k, (model, style) in enumerate((("ns", "-"), ("r13", "--"))):
+                rows = sorted(((float(r["alpha_w"]), float(r["A"]), r["start"]) for r in continuum
+                               if r["box"] == box and r["model"] == model and float(r["alpha"]) == alpha),
+                              reverse=True)
+                # One line per followed branch: a point solved from the solver's own start after
+                # the branch above ended begins another (marked by an open circle).
+                branches = []
+                for w, value, start in rows:
+                    if not branches or start == "solver":
+                        branches.append([])
+                    branches[-1].append((w, value))
+                for b, branch in enumerate(branches):
+                    ax.plot(*zip(*branch), style, color=f"C{k}", lw=1.5,
+                            label=MODELS[model] if b == 0 else None)
+                    if b > 0:
+                        ax.plot(*branch[0], "o", color=f"C{k}", mfc="none", ms=7,
+                                label=f"{MODELS[model]}: another branch, after the followed one ended")
             ax.axhline(0, color="0.6", lw=0.8)
             L = "15/8" if box == "small" else "15"
             ax.set_title(f"{box} box (L = {L} $\\lambda$), $\\alpha$ = {alpha:g}: A {PATTERN[box]}", fontsize=10)
             ax.set_xlabel(r"$\alpha_w$")
             ax.set_ylabel(r"A [$\sqrt{T_0/m}$]")
-            ax.legend(fontsize=8)
+    legend = {}
+    for ax in axes.ravel():
+        for handle, label in zip(*ax.get_legend_handles_labels()):
+            legend.setdefault(label, handle)
+    # One legend for all four, where the small box's alpha = 1 panel is empty (its lower right).
+    axes[0][0].legend(legend.values(), legend.keys(), loc="lower right", fontsize=7)
     fig.suptitle("Onset side by side: particle amplitude curves and the continuum along its followed branches",
                  fontsize=11)
     target = os.path.join(ROOT, "docs", "figures", "onset_side_by_side.png")

@@ -511,6 +511,9 @@ def plot_side_by_side(folder, result):
                     for k in grids:
                         if p[k] is not None:
                             grids[k][alpha_ws.index(p["alpha_w"]), i] = p[k]
+            def shared(marks):  # the continuum's marks on the particle map's ground only
+                return [(a, w) for a, w in marks.get(L, []) if a in alphas and alpha_ws[0] - 0.05 <= w <= alpha_ws[-1]]
+
             fig, axes = plt.subplots(1, 3, figsize=(16, 4.8), layout="constrained")
             vmax = np.nanmax(np.abs(np.concatenate([grids["particles"].ravel(), grids["continuum"].ravel()])))
             vmax = vmax if np.isfinite(vmax) and vmax > 0 else 1.0
@@ -527,11 +530,11 @@ def plot_side_by_side(folder, result):
                 if th and key != "continuum":
                     ax.plot([a for a, _ in th], [b["alpha_w_th"] for _, b in th], "s", color="green",
                             label=r"particles: threshold $\alpha_w^{th}$")
-                if crossings.get(L) and key != "particles":
-                    ax.plot(*zip(*crossings[L]), "D", color="purple", mfc="none", ms=8,
+                if shared(crossings) and key != "particles":
+                    ax.plot(*zip(*shared(crossings)), "D", color="purple", mfc="none", ms=8,
                             label=f"{model}: leading mode turns unstable")
-                if ends.get(L) and key != "particles":
-                    ax.plot(*zip(*ends[L]), "x", color="k", ms=9, label=f"{model}: followed branch ends")
+                if shared(ends) and key != "particles":
+                    ax.plot(*zip(*shared(ends)), "x", color="k", ms=9, label=f"{model}: followed branch ends")
                 ax.set_xlabel(r"$\alpha$")
                 ax.set_ylabel(r"$\alpha_w$")
                 ax.set_title(f"{title}", fontsize=9)
