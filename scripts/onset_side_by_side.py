@@ -95,7 +95,9 @@ def side_by_side_table(box, pairs):
             c = next(c for c in results[m]["columns"] if c["alpha"] == alpha)
             crossings = "; ".join(f"{e['as_alpha_w_falls']} near {e['alpha_w_th']:.2f}" for e in c["continuum_crossings"])
             ends = "; ".join(f"after {e['last_alpha_w']:.3f}" for e in c["continuum_branch_ends"])
-            curve = next(k for k in results[m]["curves"] if k["alpha"] == alpha and k["pattern"] == pattern)
+            # A column beyond the particle map (the continuum's grid may be wider) has no curve.
+            curve = next((k for k in results[m]["curves"] if k["alpha"] == alpha and k["pattern"] == pattern),
+                         {"points": []})
             ratio = next((p["ratio"] for p in curve["points"] if abs(p["alpha_w"] - 0.7) < 1e-9), None)
             differ = sum(1 for d in c["patterns_differ"])
             row += [c["continuum"].get(pattern, "-"), crossings or "none", ends or "none",
