@@ -98,8 +98,9 @@ constexpr double kLeastStep = 1e-3;
 
 /// Follows the branch from the state `q` at alpha_w = `from` to the point's alpha_w by
 /// natural continuation: the whole step first, halved where Newton fails (or stalls) and
-/// lengthened again after a success. Returns the solution at the point, or nothing, with `end_at` the
-/// last alpha_w reached (the branch ends between it and the next step: a fold, or a jump).
+/// lengthened again after a success. Returns the solution at the point, or nothing, with
+/// `end_at` the last alpha_w reached (the branch ends between it and the next step: a fold,
+/// or a jump).
 std::optional<continuum::FlowSolution> follow_branch(const SweepPlan& plan, const SweepPoint& point, std::vector<double> q,
                                                      double from, double& end_at, int& steps) {
   double at = from, step = point.alpha_w - from;
