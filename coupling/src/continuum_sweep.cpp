@@ -144,8 +144,12 @@ void refine_column(const SweepPlan& plan, const Column& column, const fs::path& 
                    const std::function<void(const std::string&)>& say) {
   const fs::path file = refinement_file(out, column);
   std::error_code ec;
-  std::vector<std::pair<double, const SweepPoint*>> flows;  // (largest |A|, point), strongest first
-  std::map<const SweepPoint*, nlohmann::json> summaries;
+  struct Flow {
+    double largest;  // the largest |A| of its patterns
+    const SweepPoint* point;
+    nlohmann::json amplitudes;  // on the particle bins
+  };
+  std::vector<Flow> flows;  // strongest first
   for (const auto& point : column.points) {
     std::string stale;
     const auto s = finished_point(out / "points" / point.name, point_case(plan, point), nev, stale);
@@ -153,11 +157,11 @@ void refine_column(const SweepPlan& plan, const Column& column, const fs::path& 
     double largest = 0;
     for (const auto& a : (*s)["bins"]["amplitudes"])
       if (a["value"].is_number()) largest = std::max(largest, std::abs(a["value"].get<double>()));
-    if (largest > 1e-9) flows.emplace_back(largest, &point), summaries[&point] = *s;
+    if (largest > 1e-9) flows.push_back({largest, &point, (*s)["bins"]["amplitudes"]});
   }
   if (flows.empty()) return;
-  std::stable_sort(flows.begin(), flows.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
-  const Case strongest = point_case(plan, *flows.front().second);
+  std::stable_sort(flows.begin(), flows.end(), [](const Flow& a, const Flow& b) { return a.largest > b.largest; });
+  const Case strongest = point_case(plan, *flows.front().point);
   if (fs::exists(file, ec)) {
     try {
       const auto kept = read_json(file);
@@ -167,7 +171,7 @@ void refine_column(const SweepPlan& plan, const Column& column, const fs::path& 
   }
   nlohmann::json failures = nlohmann::json::array(), record;
   for (std::size_t k = 0; k < flows.size() && k < static_cast<std::size_t>(kRefinementTries); ++k) {
-    const SweepPoint& point = *flows[k].second;
+    const SweepPoint& point = *flows[k].point;
     const Case c = point_case(plan, point);
     Case coarse = c;
     coarse.continuum.grid = {c.continuum.grid[0] / 2, c.continuum.grid[1] / 2};
@@ -179,7 +183,7 @@ void refine_column(const SweepPlan& plan, const Column& column, const fs::path& 
     const auto start = continuum::flow_start_from_folder(grid, (out / "points" / point.name).string());
     record = {{"strongest_parameters", strongest.parameters}, {"parameters", c.parameters}, {"point", point.name},
               {"alpha_w", point.alpha_w}, {"fine_grid", c.continuum.grid}, {"coarse_grid", coarse.continuum.grid},
-              {"fine", summaries[&point]["bins"]["amplitudes"]}, {"coarse", nullptr}};
+              {"fine", flows[k].amplitudes}, {"coarse", nullptr}};
     try {
       const auto solution = continuum::solve_flow(problem, coarse, grid, &start);
       const FieldGrid bins{c.particles.grid[0], c.particles.grid[1], c.derived.L_sigma, c.derived.L_sigma,
