@@ -1,4 +1,5 @@
 #include <algorithm>
+#include <cmath>
 #include <iostream>
 #include <set>
 
@@ -67,6 +68,11 @@ Action add_check(CLI::App& app) {
       auto j = derived_json(c);
       j["snapshots"] = estimated_snapshots(c);
       j["sample_interval"] = sample_interval(c);
+      const RunEstimate run = estimated_run(c);
+      if (std::isfinite(run.haff_time)) {
+        j["haff_time"] = run.haff_time;
+        j["final_temperature"] = run.final_temperature;
+      }
       j["physical_memory_bytes"] = limits.memory_bytes;
       for (const auto& v : verdicts) {
         const std::string commands(commands_of(v.use));
@@ -85,6 +91,10 @@ Action add_check(CLI::App& app) {
       fmt::print("  alpha, alpha_w   {}, {}\n", c.physics.alpha, c.physics.alpha_w);
       fmt::print("  snapshots        {:.4g} in the sample phase, every {:.4g} tau (estimate)\n", estimated_snapshots(c),
                  sample_interval(c));
+      const RunEstimate run = estimated_run(c);
+      if (std::isfinite(run.haff_time))
+        fmt::print("  cooling          by Haff's law, t_H = {:.4g} tau: T about {:.3g} T_wall at the run's end "
+                   "(t = {:.4g} tau; estimate)\n", run.haff_time, run.final_temperature, run.end_time);
       std::string memory;
       for (const auto& v : verdicts)
         if (!v.out_of_scope)

@@ -8,8 +8,10 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <numbers>
 #include <string>
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <hdf5.h>
 
@@ -86,19 +88,49 @@ TEST(RunsThatNeverEnd, OneDiskWithRunLengthsInCollisions) {
   EXPECT_NO_THROW(check_case_for(c, CaseUse::particles, kEnough));
 }
 
-TEST(RunsThatNeverEnd, NoThermalWallWhereEnergyIsLost) {
+TEST(RunsThatNeverEnd, CoolingBoxesRunByHaffsLaw) {
+  // Without a thermal wall a gas that loses energy cools as T = T_wall / (1 + t / t_H)^2 and
+  // its collisions a disk grow as nu t_H ln(1 + t / t_H): a run in time or in collisions ends.
   for (const auto& set : std::vector<std::vector<Override>>{
            {{"walls.y", "periodic"}},
            {{"walls.y", "elastic"}},
            {{"walls.y", "inelastic"}, {"physics.alpha", "1"}},  // inelastic sides (alpha_w = 0.6) only
        }) {
-    const auto why = particle_refusal(kLarge, set);
-    EXPECT_TRUE(has(why, "no thermal wall replaces the energy")) << why;
-    EXPECT_TRUE(has(why, "accepted: a thermal wall")) << why;
+    auto in_time = set;
+    in_time.insert(in_time.end(), {{"particles.warmup", "0"}, {"particles.sample_time", "4688"}});
+    const Case c = parse_case(kLarge, "t", in_time);
+    EXPECT_NO_THROW(check_case_for(c, CaseUse::particles, kEnough)) << set.front().value;
+    EXPECT_TRUE(std::isfinite(haff_time(c))) << set.front().value;
   }
-  // Nothing lost: elastic disks between elastic or periodic walls run for ever in balance.
-  const Case c = parse_case(kLarge, "t", {{"walls.y", "periodic"}, {"physics.alpha", "1"}, {"physics.alpha_w", "1"}});
-  EXPECT_NO_THROW(check_case_for(c, CaseUse::particles, kEnough));
+  // Haff's time of the collisions alone: 2 / (chi nu0 zeta*), zeta* = 0.0945215 at alpha = 0.9
+  // (0.5 (1 - alpha^2) (1 + 3 a2 / 16), a2 = -0.0268616); at T_wall / 4 after t_H, nu0 t_H
+  // ln 2 collisions a disk.
+  const std::string periodic = kLarge + "[walls]\nx = \"periodic\"\ny = \"periodic\"\n";
+  const Case c = parse_case(periodic, "t", {{"particles.warmup", "0"}, {"particles.sample_time", "4000"}});
+  const double phi = c.derived.packing_fraction, chi = (1 - 7 * phi / 16) / ((1 - phi) * (1 - phi));
+  const double nu0 = 2 * std::sqrt(std::numbers::pi) * c.derived.number_density, zeta = 0.0945215;
+  EXPECT_NEAR(haff_time(c), 2 / (chi * nu0 * zeta), 1e-3 * haff_time(c));
+  const Case at_haff_time = parse_case(periodic, "t", {{"particles.warmup", "0"},
+                                                      {"particles.sample_time", fmt::format("{}", haff_time(c))}});
+  const RunEstimate e = estimated_run(at_haff_time);
+  EXPECT_NEAR(e.final_temperature, 0.25, 1e-12);
+  EXPECT_NEAR(e.collisions_per_disk, nu0 * haff_time(c) * std::log(2.0), 1e-9 * e.collisions_per_disk);
+  EXPECT_NEAR(estimated_snapshots(at_haff_time), haff_time(c) / sample_interval(c), 1e-6);
+  // A thermal wall feeds the gas: no Haff time; elastic disks between elastic walls keep it.
+  EXPECT_FALSE(std::isfinite(haff_time(parse_case(kLarge, "t"))));
+  EXPECT_FALSE(std::isfinite(haff_time(parse_case(periodic, "t", {{"physics.alpha", "1"}}))));
+  // A run in collisions so long that T would leave the doubles is refused, with the estimate:
+  // 5200 collisions a disk at alpha = 0.9 bring T to exp(-5200 chi zeta*) = 1e-216 T_wall.
+  auto why = particle_refusal(periodic, {{"particles.sample", "5000"}});
+  EXPECT_TRUE(has(why, "particles.sample = 5000: the gas loses energy (inelastic collisions) and no thermal wall "
+                       "feeds it: it cools by Haff's law")) << why;
+  // T_wall exp(-k chi zeta*) >= 1e-100 T_wall: k <= 100 ln 10 / (chi zeta*) collisions a disk.
+  const std::string most = fmt::format("accepted: a run of at most {:.4g} collisions a disk", 100 * std::log(10.0) / (chi * zeta));
+  EXPECT_TRUE(has(why, most)) << why;
+  why = particle_refusal(periodic, {{"particles.warmup", "1e5"}});
+  EXPECT_TRUE(has(why, "particles.warmup = 100000: the gas loses energy")) << why;
+  why = particle_refusal(kLarge, {{"walls.y", "elastic"}, {"physics.alpha", "1"}, {"particles.sample", "1e5"}});
+  EXPECT_TRUE(has(why, "the gas loses energy (inelastic walls)")) << why;
 }
 
 TEST(RunsThatNeverEnd, MoreCollisionsThanTheCountHolds) {

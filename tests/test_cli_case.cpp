@@ -2,7 +2,10 @@
 // naming key, value and what is accepted) what simulate, flow and basestate would refuse, and
 // those refuse it too, before any work; the case file's size is capped; a damaged flow.h5 is
 // exit 2, not an internal error.
+#include <unistd.h>
+
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -66,10 +69,11 @@ INSTANTIATE_TEST_SUITE_P(
                 "simulate"},
         Refused{"one_disk", "--set physics.N=1 --set physics.L_sigma=100",
                 "particles.warmup = 200: counts pair collisions, and N = 1 disk never collides", "simulate"},
-        Refused{"periodic_y", "--set walls.y=periodic", "no thermal wall replaces the energy the collisions lose",
+        Refused{"periodic_y", "--set walls.y=periodic --set particles.sample=5000",
+                "particles.sample = 5000: the gas loses energy (inelastic collisions) and no thermal wall feeds it",
                 "simulate"},
-        Refused{"elastic_y", "--set walls.y=elastic --set physics.alpha=1",
-                "no thermal wall replaces the energy the inelastic walls lose", "simulate"},
+        Refused{"elastic_y", "--set walls.y=elastic --set physics.alpha=1 --set particles.sample=1e5",
+                "the gas loses energy (inelastic walls)", "simulate"},
         // 5. Memory.
         Refused{"bins", "--set particles.grid=[2000,2000]", "particles.grid = [2000, 2000]: needs about", "simulate"},
         Refused{"continuum_grid", "--set continuum.grid=[65536,65536]", "continuum.grid = [65536, 65536]: needs about",
@@ -94,7 +98,8 @@ INSTANTIATE_TEST_SUITE_P(
     [](const auto& info) { return std::string(info.param.name); });
 
 TEST(CheckCase, RefusalsOfSeveralCommandsOneLineEach) {
-  const auto r = run("check " + write_case("two.toml", kLarge).string() + " --set walls.y=periodic");
+  const auto r = run("check " + write_case("two.toml", kLarge).string() +
+                     " --set walls.y=periodic --set particles.sample=5000");
   EXPECT_EQ(r.status, 2) << r.output;
   EXPECT_TRUE(has(r.output, "(refused by simulate, onset, sweep)\n")) << r.output;
   EXPECT_TRUE(has(r.output, "(refused by stability, threshold, flow)\n")) << r.output;
@@ -161,6 +166,40 @@ TEST(CheckCase, DamagedFlowFileIsExitTwo) {
   EXPECT_EQ(r.status, 2) << r.output;
   EXPECT_TRUE(has(r.output, "a damaged field file (its 'parameters' attribute is not JSON")) << r.output;
   EXPECT_FALSE(has(r.output, "internal error")) << r.output;
+}
+
+}  // namespace
+
+namespace {
+
+TEST(CoolingRun, HaffsLawFromTheCommandLine) {
+  // The homogeneous cooling state: a periodic box of 12 lambda at alpha = 0.9 (below the
+  // shear instability's 29 lambda), run for Haff's time t_H = 2 / (chi nu0 zeta*). Haff's law
+  // puts T at T0 / 4 then and the collisions a disk at nu0 chi t_H ln 2; the replicas of
+  // eight seeds scatter by 0.5 % in T and 0.2 % in the collisions.
+  std::string folder = (fs::temp_directory_path() / "zerog_haff_XXXXXX").string();
+  ASSERT_NE(::mkdtemp(folder.data()), nullptr);
+  const fs::path dir(folder);
+  const std::string text = "[physics]\nL_over_lambda = 12\nalpha = 0.9\n[walls]\nx = \"periodic\"\ny = \"periodic\"\n"
+                           "[particles]\nwarmup = 0\nsample_time = 4688\n";
+  std::ofstream(dir / "hcs.toml") << text;
+  const auto check = run("check --json " + (dir / "hcs.toml").string());
+  ASSERT_EQ(check.status, 0) << check.output;
+  const auto derived = nlohmann::json::parse(check.output);
+  const double N = derived["N"].get<double>(), L = derived["L_sigma"].get<double>();
+  const double pi = 3.14159265358979323846, n = N / (L * L), phi = pi * n / 4;
+  const double chi = (1 - 7 * phi / 16) / ((1 - phi) * (1 - phi)), nu0 = 2 * std::sqrt(pi) * n;
+  const double zeta = 0.0945215;  // first Sonine, alpha = 0.9 (zerog coefficients --alpha 0.9)
+  const double t_H = 2 / (chi * nu0 * zeta);
+  const auto r = run("simulate --quiet " + (dir / "hcs.toml").string() + " --set particles.sample_time=" + std::to_string(t_H) + " --out " + (dir / "run").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto summary = nlohmann::json::parse(read_text(dir / "run" / "summary.json"));
+  const double T = summary["T_final"].get<double>(), collisions = 2 * summary["collisions"].get<double>() / N;
+  std::printf("T(t_H) / T0 = %.5f (Haff 0.25), collisions a disk %.4f (Haff %.4f)\n", T, collisions,
+              nu0 * chi * t_H * std::log(2.0));
+  EXPECT_NEAR(T / 0.25, 1.0, 0.02);
+  EXPECT_NEAR(collisions / (nu0 * chi * t_H * std::log(2.0)), 1.0, 0.02);
+  fs::remove_all(dir);
 }
 
 }  // namespace

@@ -6,11 +6,13 @@
 #include <limits>
 #include <numbers>
 #include <sstream>
+#include <tuple>
 
 #include <fmt/format.h>
 #include <toml++/toml.h>
 #include <unistd.h>
 
+#include "zerog/core/coefficients.hpp"
 #include "zerog/core/errors.hpp"
 
 namespace zerog {
@@ -612,14 +614,11 @@ double reference_temperature(const Case& c) {
 std::string run_key(const RunLength& r, std::string_view phase) {
   return fmt::format("particles.{}{}", phase, r.unit == RunLength::Unit::time ? "_time" : "");
 }
-double phase_time(const Case& c, const RunLength& r) {
-  return r.unit == RunLength::Unit::time ? r.value : r.value / collision_frequency(c);
-}
-double phase_collisions(const Case& c, const RunLength& r) {
-  const double per_particle = r.unit == RunLength::Unit::time ? r.value * collision_frequency(c) : r.value;
-  return per_particle * static_cast<double>(c.derived.N) / 2.0;
-}
 
+/// Below this fraction of T_wall a cooling gas leaves what the engine represents: the
+/// sampler's fourth moments of the speed (T^2, and less for the slowest disks) would leave
+/// the normal doubles.
+constexpr double kMinCoolingTemperature = 1e-100;
 void check_particles(const Case& c, const ResourceLimits& limits) {
   const auto& d = c.derived;
   const double N = static_cast<double>(d.N);
@@ -643,23 +642,17 @@ void check_particles(const Case& c, const ResourceLimits& limits) {
                                  "{:.6g} sigma its centres may take; accepted at most {} disks in this box (packing "
                                  "fraction {:.4g})", d.N, d.L_sigma, per_row, span, room * room,
                                  static_cast<double>(room * room) * kPi / 4 / (d.L_sigma * d.L_sigma)));
-  const bool lossy_walls = (c.walls.x == WallKind::inelastic || c.walls.y == WallKind::inelastic) && c.physics.alpha_w < 1;
-  if (!any_thermal(c) && (c.physics.alpha < 1 || lossy_walls))
-    throw InputError(fmt::format(
-        "{}: {} with physics.alpha = {}, physics.alpha_w = {}: no thermal wall replaces the energy the {} lose: the gas "
-        "cools without end and its collisions slow down without end, so the run never reaches its length; accepted: a "
-        "thermal wall (walls.x or walls.y = \"thermal\"), or no loss (physics.alpha = 1, and physics.alpha_w = 1 with "
-        "inelastic walls)", c.source, walls_text(c), c.physics.alpha, c.physics.alpha_w,
-        c.physics.alpha < 1 ? "collisions" : "inelastic walls"));
-
   const double nu = collision_frequency(c);
-  for (const auto& [phase, length] : {std::pair{"warmup", c.particles.warmup}, std::pair{"sample", c.particles.sample}}) {
+  const RunEstimate run = estimated_run(c);
+  const double sample_collisions = run.collisions_per_disk - run.warmup_collisions_per_disk;
+  for (const auto& [phase, length, per_disk] : {std::tuple{"warmup", c.particles.warmup, run.warmup_collisions_per_disk},
+                                                std::tuple{"sample", c.particles.sample, sample_collisions}}) {
     const std::string key = run_key(length, phase);
     const std::string value = fmt::format("{}", length.value);
     if (length.unit == RunLength::Unit::collisions_per_particle && length.value > 0 && d.N < 2)
       refuse(c, key, value, fmt::format("counts pair collisions, and N = 1 disk never collides: the run would never "
                                         "end; accepted: particles.{}_time (a length in tau) or N >= 2", phase));
-    const double collisions = phase_collisions(c, length);
+    const double collisions = per_disk * N / 2.0;
     if (collisions > kMaxRunCollisions)
       refuse(c, key, value, fmt::format("about {:.3g} pair collisions (N/2 = {:.6g} a collision per particle{}): accepted "
                                         "at most {:g} (a 64-bit count, and 300 years at 1e8 a second): {} <= {:.3g}",
@@ -667,6 +660,23 @@ void check_particles(const Case& c, const ResourceLimits& limits) {
                                         length.unit == RunLength::Unit::time
                                             ? fmt::format("; {:.4g} collisions per particle a tau", nu) : "",
                                         kMaxRunCollisions, key, length.value * kMaxRunCollisions / collisions));
+  }
+
+  if (run.final_temperature < kMinCoolingTemperature) {
+    const bool in_sample = run.warmup_temperature >= kMinCoolingTemperature;
+    const RunLength& length = in_sample ? c.particles.sample : c.particles.warmup;
+    const char* phase = in_sample ? "sample" : "warmup";
+    // The whole run's collisions a disk (or its time) at which Haff's law reaches the bound.
+    const double most_time = run.haff_time * (std::pow(kMinCoolingTemperature, -0.5) - 1);
+    const double most_collisions = -0.5 * std::log(kMinCoolingTemperature) * collision_frequency(c) * run.haff_time;
+    refuse(c, run_key(length, phase), fmt::format("{}", length.value),
+           fmt::format("the gas loses energy ({}) and no thermal wall feeds it: it cools by Haff's law, T = T_wall / "
+                       "(1 + t / t_H)^2 with t_H = {:.4g} tau (estimate), to about {:.3g} T_wall at the run's end "
+                       "(t = {:.3g} tau, {:.4g} collisions a disk): below the {:g} T_wall the engine represents; "
+                       "accepted: a run of at most {:.4g} collisions a disk or {:.4g} tau in all",
+                       c.physics.alpha < 1 ? "inelastic collisions" : "inelastic walls", run.haff_time,
+                       run.final_temperature, run.end_time, run.collisions_per_disk, kMinCoolingTemperature,
+                       most_collisions, most_time));
   }
 
   const double interval = sample_interval(c), free_time = 1.0 / nu;
@@ -685,10 +695,15 @@ void check_particles(const Case& c, const ResourceLimits& limits) {
                          "accepted {}", free_time / interval, snapshots, interval_accepted));
     if (snapshots > kMaxSnapshots)
       refuse(c, run_key(c.particles.sample, "sample"), fmt::format("{}", c.particles.sample.value),
-             fmt::format("takes about {:.3g} field snapshots at particles.sample_interval = {:.4g} tau: accepted at most "
-                         "{:g} (the field sampler counts them in an int): a shorter sample phase or a longer interval",
-                         snapshots, interval, kMaxSnapshots));
-    const double end_time = phase_time(c, c.particles.warmup) + phase_time(c, c.particles.sample);
+             fmt::format("takes about {:.3g} field snapshots at particles.sample_interval = {:.4g} tau{}: accepted at "
+                         "most {:g} (the field sampler counts them in an int): a shorter sample phase or a longer "
+                         "interval", snapshots, interval,
+                         std::isfinite(run.haff_time)
+                             ? fmt::format(" (the gas cools by Haff's law, t_H = {:.4g} tau: the sample phase lasts "
+                                           "{:.3g} tau)", run.haff_time, run.end_time - run.warmup_time)
+                             : "",
+                         kMaxSnapshots));
+    const double end_time = run.end_time;
     if (end_time / interval > kMaxIntervalsInRun)
       refuse(c, "particles.sample_interval", interval_value,
              fmt::format("the run ends near t = {:.3g} tau, {:.3g} intervals: accepted at most 2^52 intervals in a run "
@@ -823,7 +838,53 @@ double log_interval(const Case& c) {
                                       : 10 * c.derived.lambda_sigma / std::sqrt(kPi * c.physics.T_wall / 2);
 }
 
-double estimated_snapshots(const Case& c) { return phase_time(c, c.particles.sample) / sample_interval(c); }
+double haff_time(const Case& c) {
+  if (any_thermal(c)) return std::numeric_limits<double>::infinity();
+  // Both losses go as T^(3/2), so zeta(T) = zeta(T_wall) sqrt(T / T_wall) and dT/dt = -zeta T
+  // integrates to Haff's law. The collisions: chi nu0 zeta*(alpha). An inelastic wall of side
+  // L takes (1 - alpha_w^2) n T sqrt(T / (2 pi)) a unit length from a uniform gas of energy n T
+  // a unit area (the flux-weighted mean of v_n^2 / 2 of a Maxwellian).
+  const double T0 = c.physics.T_wall;
+  const double chi = contact_value(c.derived.packing_fraction);
+  double zeta = c.derived.N < 2 ? 0.0 : chi * collision_frequency(c) * transport_coefficients(c.physics.alpha).zeta;
+  for (WallKind w : {c.walls.x, c.walls.y})
+    if (w == WallKind::inelastic)
+      zeta += 2.0 / c.derived.L_sigma * (1 - c.physics.alpha_w * c.physics.alpha_w) * std::sqrt(T0 / (2 * kPi));
+  return zeta > 0 ? 2 / zeta : std::numeric_limits<double>::infinity();
+}
+
+RunEstimate estimated_run(const Case& c) {
+  // Collisions a disk by time t: the integral of nu sqrt(T / T_wall), nu t_H ln(1 + t / t_H)
+  // in a cooling gas, nu t otherwise (nu at the reference temperature).
+  RunEstimate e;
+  e.haff_time = haff_time(c);
+  const double nu = collision_frequency(c), t_H = e.haff_time;
+  const bool cools = std::isfinite(t_H);
+  const auto collisions_by = [&](double t) { return cools ? nu * t_H * std::log1p(t / t_H) : nu * t; };
+  const auto time_of = [&](double k) { return cools ? t_H * std::expm1(k / (nu * t_H)) : k / nu; };
+  // T / T_wall at collisions a disk k: exp(-2 k / (nu t_H)) (not through t, which may overflow).
+  const auto temperature_at = [&](double k) { return cools ? std::exp(-2 * k / (nu * t_H)) : 1.0; };
+  const auto advance = [&](const RunLength& r, double& t, double& k) {
+    if (r.unit == RunLength::Unit::time) {
+      t += r.value;
+      k = collisions_by(t);
+    } else {
+      k += r.value;
+      t = time_of(k);
+    }
+  };
+  double t = 0, k = 0;
+  advance(c.particles.warmup, t, k);
+  e.warmup_time = t, e.warmup_collisions_per_disk = k, e.warmup_temperature = temperature_at(k);
+  advance(c.particles.sample, t, k);
+  e.end_time = t, e.collisions_per_disk = k, e.final_temperature = temperature_at(k);
+  return e;
+}
+
+double estimated_snapshots(const Case& c) {
+  const RunEstimate e = estimated_run(c);
+  return (e.end_time - e.warmup_time) / sample_interval(c);
+}
 
 double estimated_memory_bytes(const Case& c, CaseUse use) {
   const double cells = static_cast<double>(c.continuum.grid[0]) * c.continuum.grid[1];

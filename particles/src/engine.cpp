@@ -10,6 +10,7 @@
 
 #include <fmt/format.h>
 
+#include "zerog/core/coefficients.hpp"
 #include "zerog/core/errors.hpp"
 #include "zerog/core/field_file.hpp"
 #include "binary_io.hpp"
@@ -586,7 +587,7 @@ Engine::Grid Engine::grid_for_cost(int fewest, int most, bool keep_unless_gain) 
   const double elapsed = time() - adapted_at_;
   const double density = static_cast<double>(n) / std::pow(settings_.L, kDim);
   const double phi = density * std::numbers::pi / 4.0;
-  const double chi = (1.0 - 7.0 * phi / 16.0) / ((1.0 - phi) * (1.0 - phi));  // Henderson
+  const double chi = contact_value(phi);
   cell_cost::Gas gas;
   gas.L = settings_.L;
   gas.positions.resize(static_cast<std::size_t>(n));

@@ -220,8 +220,25 @@ struct ResourceLimits {
 
 /// Order-of-magnitude memory of a use of the case, in bytes, with the formula in case.cpp.
 double estimated_memory_bytes(const Case& c, CaseUse use);
-/// Field snapshots the particle sample phase takes: its length in tau (in collisions:
-/// through the collision frequency at the reference temperature) over the interval.
+/// Haff's time t_H of a gas that loses energy and that no thermal wall feeds: it cools as
+/// T = T_wall / (1 + t / t_H)^2, t_H = 2 / zeta(T_wall), with zeta the collisions' chi nu0
+/// zeta*(alpha) and the inelastic walls' loss from a uniform gas (an estimate where they
+/// lose); infinity where the gas keeps its energy or a thermal wall feeds it.
+double haff_time(const Case& c);
+
+/// A particle run's phases in time and in collisions, through the collision frequency at the
+/// reference temperature and, in a cooling gas, Haff's law (collisions a disk grow as
+/// nu t_H ln(1 + t / t_H)).
+struct RunEstimate {
+  double haff_time = 0;                   ///< haff_time(c)
+  double warmup_time = 0, end_time = 0;   ///< tau at the warmup's and the sample's end
+  double warmup_collisions_per_disk = 0, collisions_per_disk = 0;  ///< by then
+  double warmup_temperature = 1, final_temperature = 1;  ///< T / T_wall then (1 unless it cools)
+};
+RunEstimate estimated_run(const Case& c);
+
+/// Field snapshots the particle sample phase takes: its length in tau (estimated_run) over
+/// the interval.
 double estimated_snapshots(const Case& c);
 /// The interval between field snapshots: particles.sample_interval, or half a mean free
 /// time at T_wall, lambda / <|v|> with <|v|> = sqrt(pi T_wall / 2).

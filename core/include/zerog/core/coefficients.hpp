@@ -34,4 +34,11 @@ struct TransportCoefficients {
 /// Coefficients at normal restitution 0 < alpha <= 1. Throws InputError outside.
 TransportCoefficients transport_coefficients(double alpha);
 
+/// The pair correlation of hard disks at contact, chi(phi) = (1 - 7 phi / 16) / (1 - phi)^2
+/// (Henderson 1975): the dense gas's collision rate is chi times the dilute one.
+inline double contact_value(double packing_fraction) {
+  const double phi = packing_fraction;
+  return (1.0 - 7.0 * phi / 16.0) / ((1.0 - phi) * (1.0 - phi));
+}
+
 }  // namespace zerog
