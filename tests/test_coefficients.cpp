@@ -16,11 +16,11 @@
 
 #include "zerog/core/coefficients.hpp"
 #include "zerog/core/errors.hpp"
-#include "gauss_legendre.hpp"
+#include "zerog/core/gauss_legendre.hpp"
 
 namespace {
-using zerog::testing::gauss_legendre;
-using zerog::testing::Rule;
+using zerog::gauss_legendre;
+using zerog::Rule;
 
 constexpr double pi = std::numbers::pi;
 

@@ -14,7 +14,7 @@
 
 #include <gtest/gtest.h>
 
-#include "gauss_legendre.hpp"
+#include "zerog/core/gauss_legendre.hpp"
 #include "fourier_exact.hpp"
 #include "manufactured.hpp"
 #include "wavy_state.hpp"
@@ -56,8 +56,8 @@ struct Grad {
 /// The integral of g(vx, vy) f over vy > 0 (all vx): Gauss-Legendre on [-12, 12] sqrt(T) x [0, 12] sqrt(T).
 template <class G>
 double upper_half(const Grad& f, G g) {
-  static const auto across = zerog::testing::gauss_legendre(120, -12, 12);
-  static const auto up = zerog::testing::gauss_legendre(80, 0, 12);
+  static const auto across = zerog::gauss_legendre(120, -12, 12);
+  static const auto up = zerog::gauss_legendre(80, 0, 12);
   const double s = std::sqrt(f.T);
   double sum = 0;
   for (std::size_t i = 0; i < across.x.size(); ++i)

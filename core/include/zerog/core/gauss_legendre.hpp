@@ -1,10 +1,10 @@
 #pragma once
-// Quadrature rules for the tests' independent integrals.
+// Gauss-Legendre quadrature: the kinetic operator's radial integrals and the tests' independent ones.
 #include <cmath>
 #include <numbers>
 #include <vector>
 
-namespace zerog::testing {
+namespace zerog {
 
 /// Nodes x and weights w of a rule.
 struct Rule {
@@ -33,4 +33,4 @@ inline Rule gauss_legendre(int n, double a, double b) {
   return r;
 }
 
-}  // namespace zerog::testing
+}  // namespace zerog

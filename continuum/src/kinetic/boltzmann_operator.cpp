@@ -1,0 +1,173 @@
+#include "zerog/continuum/kinetic/boltzmann_operator.hpp"
+
+#include <cmath>
+#include <numbers>
+
+#include <fmt/format.h>
+
+#include "zerog/core/errors.hpp"
+#include "zerog/core/gauss_legendre.hpp"
+
+namespace zerog::continuum::kinetic_equation {
+namespace {
+constexpr double kPi = std::numbers::pi;
+using Complex = std::complex<double>;
+}  // namespace
+
+Moments moments_of(const VelocityGrid& grid, const std::vector<double>& f) {
+  double m0 = 0, mx = 0, my = 0;
+  for (int i = 0; i < grid.size(); ++i) m0 += f[i], mx += f[i] * grid.vx(i), my += f[i] * grid.vy(i);
+  Moments m;
+  m.density = m0 * grid.cell_area();
+  m.ux = mx / m0, m.uy = my / m0;
+  double c2 = 0, c4 = 0;
+  for (int i = 0; i < grid.size(); ++i) {
+    const double cx = grid.vx(i) - m.ux, cy = grid.vy(i) - m.uy, s = cx * cx + cy * cy;
+    c2 += f[i] * s, c4 += f[i] * s * s;
+  }
+  m.temperature = c2 / (2 * m0);
+  // a2 = <c^4> / <c^4>_Maxwellian - 1, <c^4>_Maxwellian = 8 T^2 in two dimensions.
+  m.a2 = (c4 / m0) / (8 * m.temperature * m.temperature) - 1;
+  return m;
+}
+
+std::vector<double> maxwellian(const VelocityGrid& grid, double n, double ux, double uy, double T) {
+  std::vector<double> f(grid.size());
+  for (int i = 0; i < grid.size(); ++i) {
+    const double cx = grid.vx(i) - ux, cy = grid.vy(i) - uy;
+    f[i] = n / (2 * kPi * T) * std::exp(-(cx * cx + cy * cy) / (2 * T));
+  }
+  return f;
+}
+
+BoltzmannOperator::BoltzmannOperator(VelocityGrid grid, double alpha, int angles, int radial)
+    : grid_(grid), alpha_(alpha) {
+  if (!(alpha > 0 && alpha <= 1))
+    throw InputError(fmt::format("physics.alpha = {}: the Boltzmann operator takes 0 < alpha <= 1", alpha));
+  if (grid.n < 4 || grid.n % 2 != 0 || !(grid.half_width > 0))
+    throw InputError(fmt::format("continuum.velocity_grid = [{0}, {0}] on +-{1}: accepted an even number of points "
+                                 ">= 4 and a positive half width", grid.n, grid.half_width));
+  const int n = grid.n, modes = n * n;
+  const double L = grid.half_width;
+  cutoff_ = 2 * (2 * L / (3 + std::sqrt(2.0)));
+  const double R = cutoff_;
+  // The highest phase a R |xi| of the radial integrand, xi up to (1 + c) pi n / (2 L) per axis.
+  const double highest_phase = R * 2 * kPi * (n / 2) / L * std::sqrt(2.0);
+  if (angles <= 0) angles = n;
+  if (radial <= 0) radial = std::max(16, static_cast<int>(std::ceil(highest_phase / kPi)) + 8);
+
+  const auto xi = [&](int index) { return kPi * (index - n / 2) / L; };
+  dft_.resize(n, n);
+  for (int k = 0; k < n; ++k)
+    for (int i = 0; i < n; ++i) dft_(k, i) = std::polar(1.0, -xi(k) * (-L + i * grid.spacing()));
+
+  // a = |g.n| = R sin(phi) on [0, pi/2]: the half chord sqrt(R^2 - a^2) = R cos(phi) is smooth.
+  const Rule rule = gauss_legendre(radial, 0, kPi / 2);
+  const double c = 0.5 * (1 + alpha);
+  const int points = angles * radial;
+  Eigen::MatrixXcd A(modes, points), E(points, modes);
+  for (int j = 0; j < angles; ++j) {
+    const double theta = 2 * kPi * j / angles, nx = std::cos(theta), ny = std::sin(theta);
+    for (int q = 0; q < radial; ++q) {
+      const double a = R * std::sin(rule.x[q]), half_chord = R * std::cos(rule.x[q]);
+      const double weight = (2 * kPi / angles) * rule.w[q] * a * half_chord;  // a da over the chord
+      const int column = j * radial + q;
+      for (int m = 0; m < modes; ++m) {
+        const double px = xi(m / n), py = xi(m % n);
+        const double pn = px * nx + py * ny, pt = -px * ny + py * nx;
+        // The chord's integral of e^{-i b p_t}: 2 sin(h p_t) / p_t.
+        const double chord = std::abs(pt * half_chord) < 1e-8 ? 2 * half_chord : 2 * std::sin(half_chord * pt) / pt;
+        A(m, column) = weight * chord * std::polar(1.0, -a * pn);
+      }
+      for (int k = 0; k < modes; ++k) {
+        const double qn = xi(k / n) * nx + xi(k % n) * ny;
+        E(column, k) = std::polar(1.0, c * a * qn) - 1.0;
+      }
+    }
+  }
+  kernel_ = A * E;
+  kernel_.col((n / 2) * n + n / 2).setZero();  // the mass mode: B(m, 0) = 0 exactly
+}
+
+Eigen::MatrixXcd BoltzmannOperator::forward(const std::vector<double>& f) const {
+  const int n = grid_.n;
+  const Eigen::MatrixXd values = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
+      f.data(), n, n);
+  return dft_ * values * dft_.transpose() / static_cast<double>(n * n);
+}
+
+std::vector<double> BoltzmannOperator::backward(const Eigen::MatrixXcd& modes) const {
+  const int n = grid_.n;
+  const Eigen::MatrixXcd values = dft_.adjoint() * modes * dft_.conjugate();
+  std::vector<double> f(grid_.size());
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) f[i * n + j] = values(i, j).real();
+  return f;
+}
+
+std::vector<double> BoltzmannOperator::spectral(const std::vector<double>& f) const {
+  const int n = grid_.n, half = n / 2;
+  const Eigen::MatrixXcd fhat = forward(f);
+  Eigen::MatrixXcd qhat = Eigen::MatrixXcd::Zero(n, n);
+  // Q_k = sum_m f_{k-m} f_m B(m, k) over the modes m with k - m on the grid.
+  for (int k1 = 0; k1 < n; ++k1)
+    for (int k2 = 0; k2 < n; ++k2) {
+      const int k = k1 * n + k2;
+      Complex sum = 0;
+      for (int m1 = std::max(0, k1 - half + 1); m1 <= std::min(n - 1, k1 + half); ++m1) {
+        const int l1 = k1 - m1 + half;
+        for (int m2 = std::max(0, k2 - half + 1); m2 <= std::min(n - 1, k2 + half); ++m2)
+          sum += fhat(l1, k2 - m2 + half) * fhat(m1, m2) * kernel_(m1 * n + m2, k);
+      }
+      qhat(k1, k2) = sum;
+    }
+  return backward(qhat);
+}
+
+double BoltzmannOperator::energy_rate(const std::vector<double>& f) const {
+  double sum = 0;
+  for (int i = 0; i < grid_.size(); ++i) {
+    if (f[i] == 0) continue;
+    double inner = 0;
+    for (int j = 0; j < i; ++j) {
+      const double gx = grid_.vx(i) - grid_.vx(j), gy = grid_.vy(i) - grid_.vy(j), g2 = gx * gx + gy * gy;
+      inner += f[j] * g2 * std::sqrt(g2);
+    }
+    sum += 2 * f[i] * inner;  // the pairs (i, j) and (j, i)
+  }
+  const double dA = grid_.cell_area();
+  return -(1 - alpha_ * alpha_) / 6 * sum * dA * dA;
+}
+
+std::vector<double> BoltzmannOperator::operator()(const std::vector<double>& f) const {
+  std::vector<double> Q = spectral(f);
+  // The correction M(v) sum_a lambda_a psi_a(v), psi = (1, vx, vy, |v|^2 / 2), M the
+  // Maxwellian of f's moments, that gives the moments (0, 0, 0, energy_rate(f)) on the grid's
+  // quadrature: the least-squares change weighted by 1/M, so it stays where f lives (an
+  // unweighted one puts its |v|^2 at the grid's corners, where f has nothing to carry it).
+  const int size = grid_.size();
+  const double dA = grid_.cell_area();
+  const Moments m = moments_of(grid_, f);
+  const std::vector<double> weight = maxwellian(grid_, m.density, m.ux, m.uy, m.temperature);
+  const auto psi = [&](int i, int a) {
+    switch (a) {
+      case 0: return 1.0;
+      case 1: return grid_.vx(i);
+      case 2: return grid_.vy(i);
+      default: return 0.5 * (grid_.vx(i) * grid_.vx(i) + grid_.vy(i) * grid_.vy(i));
+    }
+  };
+  Eigen::Matrix4d C = Eigen::Matrix4d::Zero();
+  Eigen::Vector4d residual(0, 0, 0, energy_rate(f));
+  for (int i = 0; i < size; ++i)
+    for (int a = 0; a < 4; ++a) {
+      residual(a) -= Q[i] * psi(i, a) * dA;
+      for (int b = 0; b < 4; ++b) C(a, b) += weight[i] * psi(i, a) * psi(i, b) * dA;
+    }
+  const Eigen::Vector4d lambda = C.ldlt().solve(residual);
+  for (int i = 0; i < size; ++i)
+    for (int a = 0; a < 4; ++a) Q[i] += weight[i] * lambda(a) * psi(i, a);
+  return Q;
+}
+
+}  // namespace zerog::continuum::kinetic_equation
