@@ -54,7 +54,9 @@ BoltzmannOperator::BoltzmannOperator(VelocityGrid grid, double alpha, int angles
   // The highest phase a R |xi| of the radial integrand, xi up to (1 + c) pi n / (2 L) per axis.
   const double highest_phase = R * 2 * kPi * (n / 2) / L * std::sqrt(2.0);
   if (angles <= 0) angles = n;
-  if (radial <= 0) radial = std::max(16, static_cast<int>(std::ceil(highest_phase / kPi)) + 8);
+  // Gauss-Legendre in phi resolves about a wavelength per point: 8 points beyond one per 2 pi
+  // change a2 of the cooling state by less than 1e-5 against twice as many.
+  if (radial <= 0) radial = std::max(16, static_cast<int>(std::ceil(highest_phase / (2 * kPi))) + 8);
 
   const auto xi = [&](int index) { return kPi * (index - n / 2) / L; };
   dft_.resize(n, n);
@@ -86,6 +88,23 @@ BoltzmannOperator::BoltzmannOperator(VelocityGrid grid, double alpha, int angles
     }
   }
   kernel_ = A * E;
+
+  const int m = 2 * n;
+  padded_dft_.resize(m, n);
+  for (int k = 0; k < m; ++k)
+    for (int i = 0; i < n; ++i) padded_dft_(k, i) = std::polar(1.0, -2 * kPi * k * i / m);
+  Eigen::MatrixXd cubed(m, m), distance(m, m);
+  for (int i = 0; i < m; ++i)
+    for (int j = 0; j < m; ++j) {
+      const double dx = (i < n ? i : i - m) * grid.spacing(), dy = (j < n ? j : j - m) * grid.spacing();
+      distance(i, j) = std::hypot(dx, dy);
+      cubed(i, j) = std::pow(distance(i, j), 3);
+    }
+  Eigen::MatrixXcd full_dft(m, m);
+  for (int k = 0; k < m; ++k)
+    for (int i = 0; i < m; ++i) full_dft(k, i) = std::polar(1.0, -2 * kPi * k * i / m);
+  cubed_distance_hat_ = (full_dft * cubed * full_dft.transpose()).real();
+  distance_hat_ = (full_dft * distance * full_dft.transpose()).real();
   kernel_.col((n / 2) * n + n / 2).setZero();  // the mass mode: B(m, 0) = 0 exactly
 }
 
@@ -124,19 +143,38 @@ std::vector<double> BoltzmannOperator::spectral(const std::vector<double>& f) co
   return backward(qhat);
 }
 
+std::vector<double> BoltzmannOperator::dilated(const std::vector<double>& f, double s) const {
+  if (!(s > 0 && s <= 1)) throw InputError(fmt::format("dilation s = {}: accepted 0 < s <= 1", s));
+  const int n = grid_.n;
+  // f(x, y) = sum_k F_k e^{i xi_k1 x} e^{i xi_k2 y} on the tensor grid x = s v_i, y = s v_j.
+  Eigen::MatrixXcd at(n, n);
+  for (int i = 0; i < n; ++i)
+    for (int k = 0; k < n; ++k)
+      at(i, k) = std::polar(1.0, kPi * (k - n / 2) / grid_.half_width * s * (-grid_.half_width + i * grid_.spacing()));
+  const Eigen::MatrixXcd values = at * forward(f) * at.transpose();
+  std::vector<double> g(grid_.size());
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) g[i * n + j] = s * s * values(i, j).real();
+  return g;
+}
+
+double BoltzmannOperator::pair_sum(const std::vector<double>& f, const Eigen::MatrixXd& kernel_hat) const {
+  // sum_v sum_w f(v) f(w) K(v - w) = (1 / (2n)^2) sum_k |F_k|^2 K_k (Parseval, F the padded DFT).
+  const int n = grid_.n;
+  const Eigen::MatrixXd values = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
+      f.data(), n, n);
+  const Eigen::MatrixXcd F = padded_dft_ * values * padded_dft_.transpose();
+  return (F.cwiseAbs2().array() * kernel_hat.array()).sum() / (4.0 * n * n);
+}
+
 double BoltzmannOperator::energy_rate(const std::vector<double>& f) const {
-  double sum = 0;
-  for (int i = 0; i < grid_.size(); ++i) {
-    if (f[i] == 0) continue;
-    double inner = 0;
-    for (int j = 0; j < i; ++j) {
-      const double gx = grid_.vx(i) - grid_.vx(j), gy = grid_.vy(i) - grid_.vy(j), g2 = gx * gx + gy * gy;
-      inner += f[j] * g2 * std::sqrt(g2);
-    }
-    sum += 2 * f[i] * inner;  // the pairs (i, j) and (j, i)
-  }
   const double dA = grid_.cell_area();
-  return -(1 - alpha_ * alpha_) / 6 * sum * dA * dA;
+  return -(1 - alpha_ * alpha_) / 6 * pair_sum(f, cubed_distance_hat_) * dA * dA;
+}
+
+double BoltzmannOperator::collision_frequency(const std::vector<double>& f) const {
+  const double dA = grid_.cell_area();
+  return 2 * pair_sum(f, distance_hat_) * dA * dA / moments_of(grid_, f).density;
 }
 
 std::vector<double> BoltzmannOperator::operator()(const std::vector<double>& f) const {

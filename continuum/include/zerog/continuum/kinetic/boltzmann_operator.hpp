@@ -64,6 +64,12 @@ class BoltzmannOperator {
   /// The exact energy change a unit volume of the grid's f has by its collisions,
   /// -(1 - alpha^2)/6 sum_v sum_w f(v) f(w) |v - w|^3 (cell area)^2.
   double energy_rate(const std::vector<double>& f) const;
+  /// The collision frequency of a disk, (1/n) sum_v sum_w f(v) f(w) 2 |v - w| (cell area)^2
+  /// (the 2D kernel's int (g.n)_+ dn = 2 |g|), n the grid's density.
+  double collision_frequency(const std::vector<double>& f) const;
+  /// s^2 f(s v) at the grid points from the grid's Fourier series (0 < s <= 1: the points s v
+  /// stay on the grid's span): the same density at the temperature T / s^2.
+  std::vector<double> dilated(const std::vector<double>& f, double s) const;
 
  private:
   using Complex = std::complex<double>;
@@ -76,6 +82,13 @@ class BoltzmannOperator {
   double alpha_ = 1, cutoff_ = 0;
   Eigen::MatrixXcd dft_;     ///< n x n: row k, column i: e^{-i xi_k v_i}
   Eigen::MatrixXcd kernel_;  ///< n^2 x n^2: B(m, k), m and k mode indices
+  /// The pairs' sum of energy_rate as a correlation: the DFT on the 2n x 2n grid that holds
+  /// every difference v - w without wrapping (2n x n: e^{-2 pi i k i / 2n}), and there the
+  /// DFTs of |d|^3 and |d|, real as both are even.
+  Eigen::MatrixXcd padded_dft_;
+  Eigen::MatrixXd cubed_distance_hat_, distance_hat_;
+  /// sum_v sum_w f(v) f(w) K(v - w) for K given by its padded DFT.
+  double pair_sum(const std::vector<double>& f, const Eigen::MatrixXd& kernel_hat) const;
 };
 
 }  // namespace zerog::continuum::kinetic_equation
