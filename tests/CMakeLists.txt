@@ -79,8 +79,9 @@ if(ZEROG_WITH_CONTINUUM)
   # Each test is a singleton MPI process, as the program's end-to-end tests are: they run side by
   # side; only the mpirun tests hold the `mpi` lock (and both of ctest's slots).
   # The kinetic equation's collision operator.
-  zerog_gtest(test_kinetic unit SOURCES test_boltzmann_operator.cpp LIBS zerog_continuum GTest::gtest_main)
-  target_compile_definitions(test_kinetic PRIVATE SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  zerog_gtest(test_kinetic unit SOURCES test_boltzmann_operator.cpp test_kinetic_slab.cpp LIBS zerog_continuum GTest::gtest_main)
+  zerog_gtest(test_kinetic_validation validation SOURCES test_kinetic_validation.cpp LIBS zerog_continuum GTest::gtest_main)
+  target_compile_definitions(test_kinetic_validation PRIVATE SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   zerog_gtest(test_continuum integration SOURCES test_base_state.cpp test_stability.cpp test_flow.cpp test_grad13.cpp
               LIBS zerog_continuum Eigen3::Eigen GTest::gtest)
   add_test(NAME base_state_mpi COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi_basestate.sh $<TARGET_FILE:zerog>

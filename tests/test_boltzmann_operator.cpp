@@ -2,10 +2,6 @@
 // invariants and the rates it must reproduce.
 #include <cmath>
 #include <cstdio>
-#include <fstream>
-#include <map>
-#include <sstream>
-#include <string>
 #include <numbers>
 #include <vector>
 
@@ -17,7 +13,7 @@ namespace {
 using namespace zerog::continuum::kinetic_equation;
 constexpr double pi = std::numbers::pi;
 
-const VelocityGrid kGrid{32, 8.0};
+const VelocityGrid kGrid{33, 8.0};
 
 double sum_with(const VelocityGrid& grid, const std::vector<double>& f, auto&& weight) {
   double s = 0;
@@ -83,66 +79,5 @@ TEST(BoltzmannOperator, MassExactMomentumAndEnergyLossOfAMaxwellianAsTheory) {
   }
 }
 
-
-/// The homogeneous cooling state of restitution alpha on `grid`: the collisions alone (Heun's
-/// steps of dt in n sqrt(T) tau from the Maxwellian), each step followed by the dilation
-/// back to T = 1, so the grid keeps resolving the distribution.
-struct CoolingState {
-  Moments moments;
-  double cooling_per_collision = 0;  ///< -d ln T / ds = zeta / nu, s the collisions a disk
-};
-CoolingState homogeneous_cooling_state(const VelocityGrid& grid, double alpha, int steps, double dt) {
-  const BoltzmannOperator Q(grid, alpha);
-  auto f = maxwellian(grid, 1, 0, 0, 1);
-  std::vector<double> half(f.size());
-  for (int step = 0; step < steps; ++step) {
-    const auto k1 = Q(f);
-    for (std::size_t i = 0; i < f.size(); ++i) half[i] = f[i] + dt * k1[i];
-    const auto k2 = Q(half);
-    for (std::size_t i = 0; i < f.size(); ++i) f[i] += 0.5 * dt * (k1[i] + k2[i]);
-    f = Q.dilated(f, std::sqrt(moments_of(grid, f).temperature));
-  }
-  CoolingState state{moments_of(grid, f)};
-  const double zeta = -Q.energy_rate(f) / (state.moments.density * state.moments.temperature);
-  state.cooling_per_collision = zeta / Q.collision_frequency(f);
-  return state;
-}
-
-/// The particles' cooling state (docs/data/cooling_state_particles.csv, scripts/cooling_state.py):
-/// alpha -> (a2, its standard error over seeds).
-std::map<double, std::pair<double, double>> particle_a2() {
-  std::ifstream in(std::string(SOURCE_DIR) + "/docs/data/cooling_state_particles.csv");
-  std::string line;
-  std::getline(in, line);
-  std::vector<std::string> names;
-  for (std::stringstream header(line); std::getline(header, line, ',');) names.push_back(line);
-  std::map<double, std::pair<double, double>> table;
-  while (std::getline(in, line)) {
-    std::map<std::string, std::string> row;
-    std::stringstream fields(line);
-    for (const auto& name : names) std::getline(fields, row[name], ',');
-    table[std::stod(row["alpha"])] = {std::stod(row["a2"]), std::stod(row["a2_error"])};
-  }
-  return table;
-}
-
-TEST(BoltzmannOperator, HomogeneousCoolingStateHasTheParticlesA2) {
-  // The fourth cumulant of the cooling state against the particles' (100 to 150 seeds, error
-  // over seeds), within two of their errors. On 36^2 points on +-9 with steps of 0.02 the
-  // operator's own error is +0.0010 at alpha = 0.5 and +0.0026 at 0.3 (against 44^2 on +-11
-  // and steps to 0.005, docs/continuum.md), below the particles' 0.0024 and 0.0044. The
-  // first Sonine value (0.083, 0.179) is 11 and 16 % above both.
-  const auto particles = particle_a2();
-  for (double alpha : {0.5, 0.3}) {
-    ASSERT_TRUE(particles.count(alpha)) << alpha;
-    const auto [a2, error] = particles.at(alpha);
-    const auto state = homogeneous_cooling_state(VelocityGrid{36, 9.0}, alpha, 200, 0.02);
-    std::printf("alpha = %.1f: a2 = %.5f, particles %.5f +- %.5f; cooling per collision %.5f; n = %.7f, T = %.7f\n",
-                alpha, state.moments.a2, a2, error, state.cooling_per_collision, state.moments.density,
-                state.moments.temperature);
-    EXPECT_NEAR(state.moments.a2, a2, 2 * error);
-    EXPECT_NEAR(state.moments.temperature, 1.0, 1e-5);  // the dilation keeps T
-  }
-}
 
 }  // namespace

@@ -44,9 +44,10 @@ BoltzmannOperator::BoltzmannOperator(VelocityGrid grid, double alpha, int angles
     : grid_(grid), alpha_(alpha) {
   if (!(alpha > 0 && alpha <= 1))
     throw InputError(fmt::format("physics.alpha = {}: the Boltzmann operator takes 0 < alpha <= 1", alpha));
-  if (grid.n < 4 || grid.n % 2 != 0 || !(grid.half_width > 0))
-    throw InputError(fmt::format("continuum.velocity_grid = [{0}, {0}] on +-{1}: accepted an even number of points "
-                                 ">= 4 and a positive half width", grid.n, grid.half_width));
+  if (grid.n < 5 || grid.n % 2 != 1 || !(grid.half_width > 0))
+    throw InputError(fmt::format("continuum.velocity_grid = [{0}, {0}] on +-{1}: accepted an odd number of points "
+                                 ">= 5 (modes and points symmetric about v = 0) and a positive half width",
+                                 grid.n, grid.half_width));
   const int n = grid.n, modes = n * n;
   const double L = grid.half_width;
   cutoff_ = 2 * (2 * L / (3 + std::sqrt(2.0)));
@@ -61,7 +62,7 @@ BoltzmannOperator::BoltzmannOperator(VelocityGrid grid, double alpha, int angles
   const auto xi = [&](int index) { return kPi * (index - n / 2) / L; };
   dft_.resize(n, n);
   for (int k = 0; k < n; ++k)
-    for (int i = 0; i < n; ++i) dft_(k, i) = std::polar(1.0, -xi(k) * (-L + i * grid.spacing()));
+    for (int i = 0; i < n; ++i) dft_(k, i) = std::polar(1.0, -xi(k) * grid.coordinate(i));
 
   // a = |g.n| = R sin(phi) on [0, pi/2]: the half chord sqrt(R^2 - a^2) = R cos(phi) is smooth.
   const Rule rule = gauss_legendre(radial, 0, kPi / 2);
@@ -133,9 +134,9 @@ std::vector<double> BoltzmannOperator::spectral(const std::vector<double>& f) co
     for (int k2 = 0; k2 < n; ++k2) {
       const int k = k1 * n + k2;
       Complex sum = 0;
-      for (int m1 = std::max(0, k1 - half + 1); m1 <= std::min(n - 1, k1 + half); ++m1) {
+      for (int m1 = std::max(0, k1 + half - (n - 1)); m1 <= std::min(n - 1, k1 + half); ++m1) {
         const int l1 = k1 - m1 + half;
-        for (int m2 = std::max(0, k2 - half + 1); m2 <= std::min(n - 1, k2 + half); ++m2)
+        for (int m2 = std::max(0, k2 + half - (n - 1)); m2 <= std::min(n - 1, k2 + half); ++m2)
           sum += fhat(l1, k2 - m2 + half) * fhat(m1, m2) * kernel_(m1 * n + m2, k);
       }
       qhat(k1, k2) = sum;
@@ -150,7 +151,7 @@ std::vector<double> BoltzmannOperator::dilated(const std::vector<double>& f, dou
   Eigen::MatrixXcd at(n, n);
   for (int i = 0; i < n; ++i)
     for (int k = 0; k < n; ++k)
-      at(i, k) = std::polar(1.0, kPi * (k - n / 2) / grid_.half_width * s * (-grid_.half_width + i * grid_.spacing()));
+      at(i, k) = std::polar(1.0, kPi * (k - n / 2) / grid_.half_width * s * grid_.coordinate(i));
   const Eigen::MatrixXcd values = at * forward(f) * at.transpose();
   std::vector<double> g(grid_.size());
   for (int i = 0; i < n; ++i)
@@ -165,6 +166,20 @@ double BoltzmannOperator::pair_sum(const std::vector<double>& f, const Eigen::Ma
       f.data(), n, n);
   const Eigen::MatrixXcd F = padded_dft_ * values * padded_dft_.transpose();
   return (F.cwiseAbs2().array() * kernel_hat.array()).sum() / (4.0 * n * n);
+}
+
+std::vector<double> BoltzmannOperator::loss_frequency(const std::vector<double>& f) const {
+  // The convolution f * 2|d| on the padded grid (no wrap), read back on the grid's points.
+  const int n = grid_.n;
+  const Eigen::MatrixXd values = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
+      f.data(), n, n);
+  const Eigen::MatrixXcd F = padded_dft_ * values * padded_dft_.transpose();
+  const Eigen::MatrixXcd h = padded_dft_.adjoint() * F.cwiseProduct(distance_hat_.cast<Complex>()) *
+                             padded_dft_.conjugate() / (4.0 * n * n);
+  std::vector<double> nu(grid_.size());
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) nu[i * n + j] = 2 * h(i, j).real() * grid_.cell_area();
+  return nu;
 }
 
 double BoltzmannOperator::energy_rate(const std::vector<double>& f) const {

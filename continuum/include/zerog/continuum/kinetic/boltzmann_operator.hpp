@@ -21,16 +21,20 @@
 
 namespace zerog::continuum::kinetic_equation {
 
-/// A uniform periodic velocity grid of n x n points on [-half_width, half_width)^2; point
-/// (i, j) at v = (-L + i dv, -L + j dv), stored i-major (index i * n + j).
+/// A uniform periodic velocity grid of n x n points (n odd) on [-L, L)^2, L = half_width;
+/// point (i, j) at v = (-L + (i + 1/2) dv, -L + (j + 1/2) dv), stored i-major (index
+/// i * n + j). With n odd the points include v = 0, are symmetric under v -> -v in each
+/// component, and so are the Fourier modes kept (-(n-1)/2 .. (n-1)/2): the operator commutes
+/// with the reflections, as a slab's mirror symmetry needs.
 struct VelocityGrid {
-  int n = 32;
+  int n = 33;
   double half_width = 8.0;
   double spacing() const { return 2 * half_width / n; }
   double cell_area() const { return spacing() * spacing(); }
   int size() const { return n * n; }
-  double vx(int index) const { return -half_width + (index / n) * spacing(); }
-  double vy(int index) const { return -half_width + (index % n) * spacing(); }
+  double coordinate(int i) const { return (i + 0.5 - 0.5 * n) * spacing(); }
+  double vx(int index) const { return coordinate(index / n); }
+  double vy(int index) const { return coordinate(index % n); }
 };
 
 /// The density, velocity, temperature (per degree of freedom) and fourth cumulant a2 of a
@@ -67,6 +71,9 @@ class BoltzmannOperator {
   /// The collision frequency of a disk, (1/n) sum_v sum_w f(v) f(w) 2 |v - w| (cell area)^2
   /// (the 2D kernel's int (g.n)_+ dn = 2 |g|), n the grid's density.
   double collision_frequency(const std::vector<double>& f) const;
+  /// The loss frequency at each grid point, nu(v) = sum_w f(w) 2 |v - w| (cell area): the
+  /// loss term of Q is -nu(v) f(v).
+  std::vector<double> loss_frequency(const std::vector<double>& f) const;
   /// s^2 f(s v) at the grid points from the grid's Fourier series (0 < s <= 1: the points s v
   /// stay on the grid's span): the same density at the temperature T / s^2.
   std::vector<double> dilated(const std::vector<double>& f, double s) const;
@@ -74,7 +81,7 @@ class BoltzmannOperator {
  private:
   using Complex = std::complex<double>;
   /// The 2D discrete Fourier transform on the grid: f_k = (1/n^2) sum_v f(v) e^{-i xi_k.v}
-  /// (modes k = -n/2 .. n/2 - 1 in each direction, stored at k + n/2) and its inverse.
+  /// (modes k = -(n-1)/2 .. (n-1)/2 in each direction, stored at k + (n-1)/2) and its inverse.
   Eigen::MatrixXcd forward(const std::vector<double>& f) const;
   std::vector<double> backward(const Eigen::MatrixXcd& modes) const;
 
