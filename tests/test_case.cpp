@@ -55,6 +55,21 @@ TEST(Case, OverridesReplaceAndCreateKeys) {
   EXPECT_EQ(c.parameters["physics"]["alpha"], 0.7);
 }
 
+TEST(Case, OverrideHoldingALineBreakIsRefusedNotCut) {
+  // The value is one TOML line: what follows a line break was dropped without a word.
+  try {
+    zerog::parse_override("physics.alpha=0.5\nphysics.alpha_w=0.1");
+    ADD_FAILURE() << "no InputError";
+  } catch (const zerog::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("--set physics.alpha=0.5\\x0aphysics.alpha_w=0.1: holds a control character "
+                                         "(a line break); accepted: one KEY=VALUE per --set"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_THROW(zerog::parse_override(std::string("physics.alpha=0.5\0", 18)), zerog::InputError);
+  EXPECT_EQ(zerog::parse_override("particles.grid=[8,\t4]").value, "[8,\t4]");
+}
+
 TEST(Case, OverridingOneOfTwoAlternativeKeysReplacesTheOther) {
   // A case in collisions per disk and in L/lambda, overridden in tau and in sigma: no
   // "not both" error, the override wins.

@@ -342,6 +342,18 @@ std::string continuum_label(std::string_view model_key, std::string_view walls) 
 std::string continuum_label(const Case& c) { return continuum_label(c.continuum.model, to_string(c.continuum.walls)); }
 
 Override parse_override(std::string_view text) {
+  // The value is read as one TOML line: a line break would end it and the rest would be
+  // dropped (or read as another key), so control characters are refused.
+  for (const char ch : text)
+    if (static_cast<unsigned char>(ch) < 0x20 && ch != '\t') {
+      std::string shown;
+      for (const char c : text)
+        shown += static_cast<unsigned char>(c) < 0x20 && c != '\t' ? fmt::format("\\x{:02x}", static_cast<int>(c))
+                                                                    : std::string(1, c);
+      throw InputError(fmt::format("--set {}: holds a control character ({}); accepted: one KEY=VALUE per --set, on "
+                                   "one line (give each key its own --set)",
+                                   shown, ch == '\n' ? "a line break" : "not printable"));
+    }
   const auto eq = text.find('=');
   if (eq == std::string_view::npos || eq == 0)
     throw InputError(fmt::format("--set {}: expected KEY=VALUE, for example physics.alpha=0.9", text));
