@@ -31,6 +31,7 @@ Action add_basestate(CLI::App& app) {
   command->add_flag("--1d", flags->one_d, "Solve the y-only problem (alpha_w = 1 or elastic sidewalls) with KINSOL");
   return [=] {
     const Case c = options->load();
+    check_case_for(c, CaseUse::base_state);  // before the folder is prepared: a refusal leaves none
     continuum::PetscEnvironment petsc(solver_options());
     const int rank = prepare_output_on_rank0(flags->output);
     const auto problem = continuum::BaseStateProblem::from_case(c);

@@ -42,6 +42,7 @@ Action add_stability(CLI::App& app) {
   command->add_flag("--quiet", flags->quiet, "No progress lines (the steady flow's solve, the eigenvalue solve) on stderr");
   return [=] {
     const Case c = options->load();
+    check_case_for(c, CaseUse::flow_problem);  // before the folder is prepared: a refusal leaves none
     continuum::PetscEnvironment petsc(solver_options());
     const int rank = prepare_output_on_rank0(flags->output);
     const auto progress = progress_lines("stability", rank, flags->quiet);

@@ -202,4 +202,25 @@ TEST(CoolingRun, HaffsLawFromTheCommandLine) {
   fs::remove_all(dir);
 }
 
+
+TEST(RefusedRun, LeavesNoFolderBehind) {
+  // A case a command refuses before any work: exit 2, and no output folder (it held only
+  // the lock file, for basestate and stability).
+  std::string folder = (fs::temp_directory_path() / "zerog_refused_XXXXXX").string();
+  ASSERT_NE(::mkdtemp(folder.data()), nullptr);
+  const fs::path dir(folder);
+  std::ofstream(dir / "case.toml") << kLarge;
+  for (const std::string command : {"simulate --quiet", "basestate", "stability", "flow"}) {
+    const fs::path out = dir / ("out-" + command.substr(0, command.find(' ')));
+    // Without thermal walls: basestate out of scope, stability and flow no state to solve for
+    // with sidewalls that lose energy, simulate a run so long that T would leave the doubles.
+    const std::string set =
+        " --set walls.y=periodic" + std::string(command == "simulate --quiet" ? " --set particles.sample=5000" : "");
+    const auto r = run(command + " " + (dir / "case.toml").string() + set + " --out " + out.string());
+    EXPECT_EQ(r.status, 2) << command << ": " << r.output;
+    EXPECT_FALSE(fs::exists(out)) << command << " left " << out;
+  }
+  fs::remove_all(dir);
+}
+
 }  // namespace
