@@ -70,6 +70,30 @@ TEST(Case, OverrideHoldingALineBreakIsRefusedNotCut) {
   EXPECT_EQ(zerog::parse_override("particles.grid=[8,\t4]").value, "[8,\t4]");
 }
 
+TEST(Case, OverrideTyposAndModelNamesAreNamedAsSuch) {
+  // A --set key the schema lacks is the --set's, not the case file's; a model key off by case
+  // or a letter or two gets its suggestion.
+  const std::string text = "[physics]\nL_over_lambda = 15\nalpha = 0.9\n";
+  const auto message = [&](const std::vector<zerog::Override>& set) {
+    try {
+      parse_case(text, "case.toml", set);
+    } catch (const zerog::InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no InputError");
+  };
+  auto why = message({{"physics.alpah", "0.9"}});
+  EXPECT_EQ(why.rfind("--set physics.alpah=0.9: unknown key 'physics.alpah' (did you mean 'physics.alpha'?)", 0), 0u)
+      << why;
+  for (const std::string wrong : {"R13", "Navier-Stokes", "grad31"}) {
+    why = message({{"continuum.model", wrong}});
+    EXPECT_NE(why.find("did you mean \""), std::string::npos) << why;
+  }
+  why = message({{"continuum.model", "R13"}});
+  EXPECT_NE(why.find("continuum.model = \"R13\": did you mean \"r13\"? accepted \"navier-stokes\""), std::string::npos)
+      << why;
+}
+
 TEST(Case, OverridingOneOfTwoAlternativeKeysReplacesTheOther) {
   // A case in collisions per disk and in L/lambda, overridden in tau and in sigma: no
   // "not both" error, the override wins.

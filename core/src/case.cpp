@@ -1,6 +1,7 @@
 #include "zerog/core/case.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <fstream>
 #include <limits>
@@ -368,7 +369,13 @@ Case parse_case(std::string_view text, std::string source, const std::vector<Ove
     throw InputError(fmt::format("{}:{}:{}: malformed TOML: {}", source, e.source().begin.line,
                                  e.source().begin.column, e.description()));
   }
-  for (const auto& o : overrides) apply_override(source, root, o);
+  for (const auto& o : overrides) {
+    // A key the schema lacks is the --set's typo, not the case file's.
+    toml::table alone;
+    apply_override(source, alone, o);
+    check_known_keys(fmt::format("--set {}={}", o.key, o.value), alone);
+    apply_override(source, root, o);
+  }
   check_known_keys(source, root);
 
   Case c;
@@ -467,7 +474,12 @@ Case parse_case(std::string_view text, std::string source, const std::vector<Ove
   }
   if (auto model = continuum.string("model")) {
     if (!find_continuum_model(*model)) {
-      std::string accepted = "accepted";
+      // A model's key differing in case or by a letter or two: name it.
+      std::string lower(*model), accepted;
+      std::transform(lower.begin(), lower.end(), lower.begin(), [](unsigned char ch) { return std::tolower(ch); });
+      for (const auto& m : kContinuumModels)
+        if (edit_distance(lower, m.key) <= 2) accepted = fmt::format("did you mean \"{}\"? ", m.key);
+      accepted += "accepted";
       for (std::size_t m = 0; m < kContinuumModels.size(); ++m)
         accepted += fmt::format("{} \"{}\"{}", m == 0 ? "" : m + 1 == kContinuumModels.size() ? " or" : ",",
                                 kContinuumModels[m].key,
