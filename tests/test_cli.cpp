@@ -687,7 +687,8 @@ TEST(Flow, BadInputExitsTwo) {
   EXPECT_NE(r.output.find("at least 6 cells a side with continuum.model = \"r13\""), std::string::npos) << r.output;
   r = run("flow " + file + " --set continuum.model=r12" + out);
   EXPECT_EQ(r.status, 2) << r.output;
-  EXPECT_NE(r.output.find("continuum.model = \"r12\": accepted \"navier-stokes\", \"grad13\""), std::string::npos)
+  EXPECT_NE(r.output.find("continuum.model = \"r12\": did you mean \"r13\"? accepted \"navier-stokes\", \"grad13\""),
+            std::string::npos)
       << r.output;
   r = run("flow " + file + " --set walls.y=periodic --set walls.x=periodic --set physics.alpha_w=1" + out);
   EXPECT_EQ(r.status, 2) << r.output;
