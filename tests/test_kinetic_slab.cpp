@@ -33,7 +33,8 @@ TEST(KineticSlab, InelasticSteadyStateKeepsMassEnergyAndSymmetry) {
   // energy they put in is what the collisions take (the cells' balances telescope), both to
   // the iteration's tolerance; the profile is symmetric about the centre.
   SlabProblem p;
-  p.L_over_lambda = 2, p.alpha = 0.8, p.cells = 8, p.tolerance = 1e-9;
+  // The balances and the symmetry are exact on any grid: a coarse one.
+  p.L_over_lambda = 2, p.alpha = 0.8, p.cells = 8, p.tolerance = 1e-9, p.grid = {25, 7.0};
   const auto s = solve_slab(p);
   ASSERT_TRUE(s.converged) << s.iterations;
   std::printf("%d iterations: T centre %.6f, mass flux %.3g, energy balance %.3g\n", s.iterations, centre(s.T),
