@@ -64,11 +64,11 @@ Action add_check(CLI::App& app) {
     const Case c = options->load();
     const auto verdicts = check_case(c, limits);
     const auto& d = c.derived;
+    const RunEstimate run = estimated_run(c);
     if (*json) {
       auto j = derived_json(c);
       j["snapshots"] = estimated_snapshots(c);
       j["sample_interval"] = sample_interval(c);
-      const RunEstimate run = estimated_run(c);
       if (std::isfinite(run.haff_time)) {
         j["haff_time"] = run.haff_time;
         j["final_temperature"] = run.final_temperature;
@@ -91,7 +91,6 @@ Action add_check(CLI::App& app) {
       fmt::print("  alpha, alpha_w   {}, {}\n", c.physics.alpha, c.physics.alpha_w);
       fmt::print("  snapshots        {:.4g} in the sample phase, every {:.4g} tau (estimate)\n", estimated_snapshots(c),
                  sample_interval(c));
-      const RunEstimate run = estimated_run(c);
       if (std::isfinite(run.haff_time))
         fmt::print("  cooling          by Haff's law, t_H = {:.4g} tau: T about {:.3g} T_wall at the run's end "
                    "(t = {:.4g} tau; estimate)\n", run.haff_time, run.final_temperature, run.end_time);

@@ -692,7 +692,7 @@ void check_particles(const Case& c, const ResourceLimits& limits) {
     const char* phase = in_sample ? "sample" : "warmup";
     // The whole run's collisions a disk (or its time) at which Haff's law reaches the bound.
     const double most_time = run.haff_time * (std::pow(kMinCoolingTemperature, -0.5) - 1);
-    const double most_collisions = -0.5 * std::log(kMinCoolingTemperature) * collision_frequency(c) * run.haff_time;
+    const double most_collisions = -0.5 * std::log(kMinCoolingTemperature) * nu * run.haff_time;
     refuse(c, run_key(length, phase), fmt::format("{}", length.value),
            fmt::format("the gas loses energy ({}) and no thermal wall feeds it: it cools by Haff's law, T = T_wall / "
                        "(1 + t / t_H)^2 with t_H = {:.4g} tau (estimate), to about {:.3g} T_wall at the run's end "

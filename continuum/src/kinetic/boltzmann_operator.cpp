@@ -109,11 +109,16 @@ BoltzmannOperator::BoltzmannOperator(VelocityGrid grid, double alpha, int angles
   kernel_.col((n / 2) * n + n / 2).setZero();  // the mass mode: B(m, 0) = 0 exactly
 }
 
+namespace {
+/// The grid's values as an n x n matrix, row i the points of vx index i.
+Eigen::MatrixXd as_matrix(const std::vector<double>& f, int n) {
+  return Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(f.data(), n, n);
+}
+}  // namespace
+
 Eigen::MatrixXcd BoltzmannOperator::forward(const std::vector<double>& f) const {
   const int n = grid_.n;
-  const Eigen::MatrixXd values = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
-      f.data(), n, n);
-  return dft_ * values * dft_.transpose() / static_cast<double>(n * n);
+  return dft_ * as_matrix(f, n) * dft_.transpose() / static_cast<double>(n * n);
 }
 
 std::vector<double> BoltzmannOperator::backward(const Eigen::MatrixXcd& modes) const {
@@ -159,21 +164,20 @@ std::vector<double> BoltzmannOperator::dilated(const std::vector<double>& f, dou
   return g;
 }
 
-double BoltzmannOperator::pair_sum(const std::vector<double>& f, const Eigen::MatrixXd& kernel_hat) const {
-  // sum_v sum_w f(v) f(w) K(v - w) = (1 / (2n)^2) sum_k |F_k|^2 K_k (Parseval, F the padded DFT).
-  const int n = grid_.n;
-  const Eigen::MatrixXd values = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
-      f.data(), n, n);
-  const Eigen::MatrixXcd F = padded_dft_ * values * padded_dft_.transpose();
-  return (F.cwiseAbs2().array() * kernel_hat.array()).sum() / (4.0 * n * n);
+Eigen::MatrixXcd BoltzmannOperator::padded_transform(const std::vector<double>& f) const {
+  return padded_dft_ * as_matrix(f, grid_.n) * padded_dft_.transpose();
 }
 
-std::vector<double> BoltzmannOperator::loss_frequency(const std::vector<double>& f) const {
+double BoltzmannOperator::pair_sum(const Eigen::MatrixXcd& F, const Eigen::MatrixXd& kernel_hat) const {
+  // sum_v sum_w f(v) f(w) K(v - w) = (1 / (2n)^2) sum_k |F_k|^2 K_k (Parseval, F the padded DFT).
+  const int n = grid_.n;
+  const double dA = grid_.cell_area();
+  return (F.cwiseAbs2().array() * kernel_hat.array()).sum() / (4.0 * n * n) * dA * dA;
+}
+
+std::vector<double> BoltzmannOperator::loss_frequency_of(const Eigen::MatrixXcd& F) const {
   // The convolution f * 2|d| on the padded grid (no wrap), read back on the grid's points.
   const int n = grid_.n;
-  const Eigen::MatrixXd values = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
-      f.data(), n, n);
-  const Eigen::MatrixXcd F = padded_dft_ * values * padded_dft_.transpose();
   const Eigen::MatrixXcd h = padded_dft_.adjoint() * F.cwiseProduct(distance_hat_.cast<Complex>()) *
                              padded_dft_.conjugate() / (4.0 * n * n);
   std::vector<double> nu(grid_.size());
@@ -182,20 +186,32 @@ std::vector<double> BoltzmannOperator::loss_frequency(const std::vector<double>&
   return nu;
 }
 
+std::vector<double> BoltzmannOperator::loss_frequency(const std::vector<double>& f) const {
+  return loss_frequency_of(padded_transform(f));
+}
+
 double BoltzmannOperator::energy_rate(const std::vector<double>& f) const {
-  const double dA = grid_.cell_area();
-  return -(1 - alpha_ * alpha_) / 6 * pair_sum(f, cubed_distance_hat_) * dA * dA;
+  return -(1 - alpha_ * alpha_) / 6 * pair_sum(padded_transform(f), cubed_distance_hat_);
 }
 
 double BoltzmannOperator::collision_frequency(const std::vector<double>& f) const {
-  const double dA = grid_.cell_area();
-  return 2 * pair_sum(f, distance_hat_) * dA * dA / moments_of(grid_, f).density;
+  return 2 * pair_sum(padded_transform(f), distance_hat_) / moments_of(grid_, f).density;
+}
+
+BoltzmannOperator::Collisions BoltzmannOperator::collide(const std::vector<double>& f) const {
+  const Eigen::MatrixXcd F = padded_transform(f);
+  return {conserving(f, spectral(f), -(1 - alpha_ * alpha_) / 6 * pair_sum(F, cubed_distance_hat_)),
+          loss_frequency_of(F)};
 }
 
 std::vector<double> BoltzmannOperator::operator()(const std::vector<double>& f) const {
-  std::vector<double> Q = spectral(f);
+  return conserving(f, spectral(f), energy_rate(f));
+}
+
+std::vector<double> BoltzmannOperator::conserving(const std::vector<double>& f, std::vector<double> Q,
+                                                  double energy_change) const {
   // The correction M(v) sum_a lambda_a psi_a(v), psi = (1, vx, vy, |v|^2 / 2), M the
-  // Maxwellian of f's moments, that gives the moments (0, 0, 0, energy_rate(f)) on the grid's
+  // Maxwellian of f's moments, that gives the moments (0, 0, 0, energy_change) on the grid's
   // quadrature: the least-squares change weighted by 1/M, so it stays where f lives (an
   // unweighted one puts its |v|^2 at the grid's corners, where f has nothing to carry it).
   const int size = grid_.size();
@@ -211,7 +227,7 @@ std::vector<double> BoltzmannOperator::operator()(const std::vector<double>& f) 
     }
   };
   Eigen::Matrix4d C = Eigen::Matrix4d::Zero();
-  Eigen::Vector4d residual(0, 0, 0, energy_rate(f));
+  Eigen::Vector4d residual(0, 0, 0, energy_change);
   for (int i = 0; i < size; ++i)
     for (int a = 0; a < 4; ++a) {
       residual(a) -= Q[i] * psi(i, a) * dA;

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <utility>
 
 #include <fmt/format.h>
 
@@ -47,8 +48,9 @@ SlabSolution solve_slab(const SlabProblem& p, const std::function<void(int, doub
   std::vector<std::vector<double>> source(C), nu(C);
   for (int it = 1; it <= p.max_iterations; ++it) {
     for (int c = 0; c < C; ++c) {
-      nu[c] = Q.loss_frequency(s.f[c]);
-      source[c] = Q(s.f[c]);
+      auto collisions = Q.collide(s.f[c]);
+      source[c] = std::move(collisions.rate);
+      nu[c] = std::move(collisions.loss_frequency);
       for (int v = 0; v < V; ++v) source[c][v] += nu[c][v] * s.f[c][v];
     }
     // One cell along a characteristic: the exact solution of |v_y| df/ds = S - nu f over the

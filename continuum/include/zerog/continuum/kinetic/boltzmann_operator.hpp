@@ -74,6 +74,11 @@ class BoltzmannOperator {
   /// The loss frequency at each grid point, nu(v) = sum_w f(w) 2 |v - w| (cell area): the
   /// loss term of Q is -nu(v) f(v).
   std::vector<double> loss_frequency(const std::vector<double>& f) const;
+  /// Q(f, f) corrected and nu(v) together, f's padded transform taken once (the slab's step).
+  struct Collisions {
+    std::vector<double> rate, loss_frequency;
+  };
+  Collisions collide(const std::vector<double>& f) const;
   /// s^2 f(s v) at the grid points from the grid's Fourier series (0 < s <= 1: the points s v
   /// stay on the grid's span): the same density at the temperature T / s^2.
   std::vector<double> dilated(const std::vector<double>& f, double s) const;
@@ -94,8 +99,13 @@ class BoltzmannOperator {
   /// DFTs of |d|^3 and |d|, real as both are even.
   Eigen::MatrixXcd padded_dft_;
   Eigen::MatrixXd cubed_distance_hat_, distance_hat_;
-  /// sum_v sum_w f(v) f(w) K(v - w) for K given by its padded DFT.
-  double pair_sum(const std::vector<double>& f, const Eigen::MatrixXd& kernel_hat) const;
+  /// f's DFT on the padded grid, and from it sum_v sum_w f(v) f(w) K(v - w) (cell area)^2
+  /// for K given by its padded DFT, and nu(v).
+  Eigen::MatrixXcd padded_transform(const std::vector<double>& f) const;
+  double pair_sum(const Eigen::MatrixXcd& F, const Eigen::MatrixXd& kernel_hat) const;
+  std::vector<double> loss_frequency_of(const Eigen::MatrixXcd& F) const;
+  /// The spectral Q of f with the conservative correction to the energy change given.
+  std::vector<double> conserving(const std::vector<double>& f, std::vector<double> Q, double energy_change) const;
 };
 
 }  // namespace zerog::continuum::kinetic_equation
